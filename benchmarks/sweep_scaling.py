@@ -5,7 +5,8 @@ Usage: ``python benchmarks/sweep_scaling.py [--alt 0:10000:1000] [--mach 0.5:1.2
 
 The same sweep (empty caches; default 11 altitudes × 8 Mach numbers × the 4 architectures =
 352 doublets, ≈ 15 s of flying: start-up costs are paid once, as in a real sweep, but do not
-swamp the figure) is run, each time in a fresh Python process:
+swamp the figure) is run, each time in a fresh Python process, after one untimed one-point sweep of every
+architecture (a cold numba cache compiles there, not in the first timed run):
 
 * ``run_sweep`` with ``jobs=1`` and ``jobs=2`` (timed inside the process from the call: worker
   start-up, flights, storing results, the table; no figures);
@@ -157,6 +158,10 @@ def main() -> int:
         tmp = Path(td)
         script = tmp / "api.py"
         script.write_text(_API)
+        # Untimed: a cold numba cache (a fresh install, a changed kernel) compiles here, in a
+        # one-point sweep of every architecture, not inside repeat 1's serial run.
+        warm = argparse.Namespace(**{**vars(args), "alt": args.alt.split(":")[0], "mach": args.mach.split(":")[0]})
+        cli(tmp / "warm-up", 1, warm)
         for r in range(args.repeat):
             caps.append(capacity())
             for m in modes:

@@ -255,8 +255,7 @@ def run_sweep(points, scripts=("doublet",), architectures=("ideal",), out_dir="h
                 # in the table, not in the cache: the next run flies it again
                 doc = {"status": rec["status"], "message": rec["message"], "summary": {}}
             else:
-                store(out, task, rec)
-                doc = load(out, task["key"], False)
+                doc = store(out, task, rec)
             docs[task["key"]] = doc
             res.ran += 1
             if doc["status"] != STATUS_OK:

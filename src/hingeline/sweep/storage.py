@@ -56,8 +56,11 @@ def log_path(out_dir: Path, key: str) -> Path:
     return Path(out_dir) / "logs" / key / LOG_NAME
 
 
-def store(out_dir: Path, task: Mapping, rec: Mapping) -> None:
-    """Write a finished flight: its log first (if kept), then the point record (the commit)."""
+def store(out_dir: Path, task: Mapping, rec: Mapping) -> dict:
+    """Write a finished flight: its log first (if kept), then the point record (the commit).
+
+    Returns the record as :func:`load` would read it back (decoded from the bytes written,
+    so a fresh result and a cached one are the same values), without reading the file."""
     key = task["key"]
     if rec.get("log") is not None:
         d = log_path(out_dir, key).parent
@@ -75,7 +78,9 @@ def store(out_dir: Path, task: Mapping, rec: Mapping) -> None:
         "log": rec.get("log") is not None,
         "wall_s": rec["wall_s"],
     }
-    atomic_write_bytes(out_dir / "points" / f"{key}.json", (json.dumps(doc, indent=1) + "\n").encode())
+    text = json.dumps(doc, indent=1) + "\n"
+    atomic_write_bytes(out_dir / "points" / f"{key}.json", text.encode())
+    return json.loads(text)
 
 
 def load(out_dir: Path, key: str, need_log: bool) -> dict | None:
