@@ -8,8 +8,11 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import pickle
 import subprocess
 import sys
+import textwrap
+import threading
 
 import numpy as np
 import pandas as pd
@@ -219,3 +222,53 @@ def test_log_has_winding_and_oil_where_they_exist(tmp_path):
             else:
                 np.testing.assert_array_equal(t[eng], o[eng])
                 assert np.all(np.isnan(w))
+
+
+def test_designs_in_worker_processes_equal_one_process_bit_for_bit(tmp_path):
+    """compare(jobs=2) deals the designs to forked workers: summaries, logs, table and figure
+    are those of one process (a fresh interpreter: the test runner's threads forbid forking)."""
+    src = tmp_path / "rec" / "log.parquet"
+    src.parent.mkdir()
+    recording(duration_s=5.0, load_frac=0.5).to_parquet(src, index=False)
+    code = textwrap.dedent(f"""
+        import dataclasses, pickle, sys
+        from hingeline.replay import compare, read_recording
+        rec = read_recording({str(src)!r})
+        out = {{}}
+        for jobs in (1, 2):
+            t = compare(rec, ["eha", "sha", "ema"], out_dir={str(tmp_path)!r} + f"/j{{jobs}}", write_log=False, jobs=jobs)
+            mem = compare(rec, ["eha", "sha", "ema"], write_log=True, jobs=jobs)  # logs back through the pipe
+            out[jobs] = (t.attrs["jobs"], mem.attrs["jobs"],
+                         [dataclasses.replace(f.summary, wall_time_s=0.0, replay=None) for f in t.attrs["flights"]],
+                         [f.log for f in mem.attrs["flights"]])
+        sys.stdout.buffer.write(pickle.dumps(out))
+    """)
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, timeout=300)
+    assert p.returncode == 0, p.stderr.decode()
+    out = pickle.loads(p.stdout)
+    assert out[1][:2] == (1, 1) and out[2][:2] == (2, 2)
+    assert out[1][2] == out[2][2]
+    for a, b in zip(out[1][3], out[2][3], strict=True):
+        pd.testing.assert_frame_equal(a, b, check_exact=True)
+    for name in ("comparison.csv", "comparison.png", "sha/summary.json"):
+        one, two = (tmp_path / j / name for j in ("j1", "j2"))
+        if name.endswith(".json"):
+            one, two = (json.loads(p.read_text()) for p in (one, two))
+            for d in (one, two):
+                d.pop("wall_time_s")
+                d["replay"] = {k: v for k, v in d["replay"].items() if k not in ("plant_wall_s", "realtime_factor")}
+            assert one == two
+        else:
+            assert one.read_bytes() == two.read_bytes(), name
+
+
+def test_designs_replay_in_this_process_while_another_thread_runs(tmp_path):
+    rec = read_recording(write_csv(recording(1.0), tmp_path / "r.csv"))
+    stop = threading.Event()
+    t = threading.Thread(target=stop.wait)
+    t.start()
+    try:
+        assert compare(rec, ["eha", "ema"], write_log=False, jobs=2).attrs["jobs"] == 1
+    finally:
+        stop.set()
+        t.join()

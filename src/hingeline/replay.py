@@ -180,11 +180,38 @@ class _Design:
             temps = per_surface["temperature_K"][rows][:, [SURFACE_IDS.index(s) for s in _FIGURE_SURFACES]]
             self.curves.append(np.column_stack([temps, sup["shaft_power_W"][rows]]))
 
+    def finish(self, rec: Recording, drive: str, substep_s, bay_recomputed: bool) -> _Result:
+        """The design's summary (its wall time still 0), log and figure curves."""
+        k0, n, t = self.k0, rec.n_rows, rec.time_s
+        info = ReplayInfo(
+            source=rec.source, drive=drive, start_s=float(t[k0]) if k0 < n else None,
+            resampled=bool(rec.resampled), bay_temperature="recomputed" if bay_recomputed else "recorded",
+            plant_wall_s=float(self.acts.wall_s), substep_s=float(substep_s) if substep_s is not None else None,
+            realtime_factor=float(rec.duration_s / self.acts.wall_s) if self.acts.wall_s > 0 else None)
+        summary = self.acc.summary(rec, self.a, self.acts.kinetic_end_J, info, float(t[k0]) if k0 < n else None)
+        if self.acts.fmus is not None:
+            self.acts.plant.close()
+            summary = self.acts.fmus.fix_summary(summary)
+        log = self.writer.close() if self.writer is not None else None
+        return _Result(summary, log, np.concatenate(self.curves) if self.figure_step else None)
+
+
+@dataclasses.dataclass(frozen=True)
+class _Result:
+    """What one design's replay hands back (from a worker process: pickled)."""
+
+    summary: Summary
+    log: pd.DataFrame | None
+    curves: np.ndarray | None
+
 
 def _replay_all(rec: Recording, designs, *, drive="auto", write_log=True, start="auto",
-                recompute_bay=False, substep_s=None, figure=False):
-    """Replay ``rec`` through ``designs`` [(Architecture, out_dir or None)] in one streamed
-    pass over the recording (each chunk read once, then through every design's plant).
+                recompute_bay=False, substep_s=None, figure=False, jobs=1, meanwhile=None):
+    """Replay ``rec`` through ``designs`` [(Architecture, out_dir or None)]: a streamed pass
+    over the recording (each chunk read once, then through every design's plant) — one
+    pass for all designs, or with ``jobs > 1`` one per group of designs, each group in a
+    forked worker process (:func:`_jobs`; the results are those of the single pass, bit for
+    bit). ``meanwhile()`` runs in this process while the workers replay (serially: first).
 
     Returns ``(flights, figure curves)``; the curves (``figure=True``) are, decimated to
     about :data:`_FIGURE_POINTS` rows, the time, the bay temperature and per design the
@@ -198,9 +225,52 @@ def _replay_all(rec: Recording, designs, *, drive="auto", write_log=True, start=
                              f"{rec.dt_s:g} s, got {substep_s:g} s")
     from .plausibility import check_summary
 
+    for _ in designs:
+        _start_index(rec, t, start)  # --start checked before any design replays
     bay_recomputed = recompute_bay or "T_bay_K" not in rec.columns
     step = max(1, n // _FIGURE_POINTS) if figure else 0
-    runs = [_Design(rec, a, out, drive, start, substep_s, write_log, step) for a, out in designs]
+
+    def replay_group(group: Sequence[int]):
+        runs = [_Design(rec, *designs[i], drive, start, substep_s, write_log, step) for i in group]
+        bay_curve = _stream(rec, runs, drive, write_log, bay_recomputed, step)
+        return bay_curve, [r.finish(rec, drive, substep_s, bay_recomputed) for r in runs]
+
+    groups = _groups(len(designs), _jobs(jobs, [a for a, _ in designs]))
+    if len(groups) > 1:
+        from .forked import run_forked
+
+        _load_kernels(rec, designs, substep_s)  # once here, not once per worker
+        parts = run_forked(replay_group, groups, meanwhile)
+    else:
+        if meanwhile is not None:
+            meanwhile()
+        parts = [replay_group(groups[0])]
+    results: list = [None] * len(designs)
+    for g, (_, res) in zip(groups, parts, strict=True):
+        for i, r in zip(g, res, strict=True):
+            results[i] = r
+    flights = []
+    # Wall time: the replay's, divided among the designs it served.
+    wall = float(time.perf_counter() - t_wall) / len(designs)
+    for (a, out_dir), r in zip(designs, results, strict=True):
+        summary = dataclasses.replace(r.summary, wall_time_s=wall)
+        check_summary(summary)
+        if out_dir is not None:
+            Path(out_dir).mkdir(parents=True, exist_ok=True)
+            summary.write(out_dir)
+        on_disk = out_dir is not None and write_log
+        flights.append(Flight(rec.script, a.name, summary.status, summary.message, summary,
+                              r.log if r.log is not None else (None if on_disk else pd.DataFrame()),
+                              Path(out_dir) if out_dir is not None else None))
+    curves = None
+    if step:
+        curves = {"time_s": t[::step], "T_bay_K": parts[0][0], "designs": [r.curves for r in results]}
+    return flights, curves
+
+
+def _stream(rec: Recording, runs: list[_Design], drive: str, write_log: bool, bay_recomputed: bool,
+            step: int) -> np.ndarray | None:
+    """One pass over the recording through ``runs``; the bay temperature's figure curve."""
     bay = _Bay(rec.dt_s, bay_recomputed)
     want = set(replay_columns(rec.columns))
     if write_log:
@@ -215,34 +285,44 @@ def _replay_all(rec: Recording, designs, *, drive="auto", write_log=True, start=
             r.chunk(k, d, alt, t_bay, rec.dt_s, inp)
         if step:
             bay_curve.append(t_bay[(-k) % step::step].copy())  # (a view would keep the chunk)
-    flights = []
-    for r in runs:
-        k0 = r.k0
-        info = ReplayInfo(
-            source=rec.source, drive=drive, start_s=float(t[k0]) if k0 < n else None,
-            resampled=bool(rec.resampled), bay_temperature="recomputed" if bay_recomputed else "recorded",
-            plant_wall_s=float(r.acts.wall_s), substep_s=float(substep_s) if substep_s is not None else None,
-            realtime_factor=float(rec.duration_s / r.acts.wall_s) if r.acts.wall_s > 0 else None)
-        summary = r.acc.summary(rec, r.a, r.acts.kinetic_end_J, info, float(t[k0]) if k0 < n else None)
-        if r.acts.fmus is not None:
-            r.acts.plant.close()
-            summary = r.acts.fmus.fix_summary(summary)
-        log = r.writer.close() if r.writer is not None else None
-        # Wall time: the shared pass, divided among the designs it served.
-        summary = dataclasses.replace(summary, wall_time_s=float(time.perf_counter() - t_wall) / len(runs))
-        check_summary(summary)
-        if r.out_dir is not None:
-            Path(r.out_dir).mkdir(parents=True, exist_ok=True)
-            summary.write(r.out_dir)
-        on_disk = r.out_dir is not None and write_log
-        flights.append(Flight(rec.script, r.a.name, summary.status, summary.message, summary,
-                              log if log is not None else (None if on_disk else pd.DataFrame()),
-                              Path(r.out_dir) if r.out_dir is not None else None))
-    curves = None
-    if step:
-        curves = {"time_s": t[::step], "T_bay_K": np.concatenate(bay_curve),
-                  "designs": [np.concatenate(r.curves) for r in runs]}
-    return flights, curves
+    return np.concatenate(bay_curve) if step else None
+
+
+def _jobs(jobs, archs) -> int:
+    """Worker processes for a replay: ``jobs`` (None: one per usable CPU), at most one per
+    design; 1 (this process) when forking is unsafe here (:func:`hingeline.forked.can_fork`)
+    or a design flies FMUs (their shared libraries stay in the process that loaded them)."""
+    from .forked import can_fork, usable_cpus
+
+    want = usable_cpus() if jobs is None else int(jobs)
+    if want < 1:
+        raise HingelineError(f"replay: jobs: expected >= 1, got {jobs}")
+    want = min(want, len(archs))
+    if want < 2 or not can_fork() or any(FMU in a.technologies for a in archs):
+        return 1
+    return want
+
+
+def _groups(n: int, jobs: int) -> list[list[int]]:
+    """Designs ``0 … n−1`` dealt to ``jobs`` groups in turn (their plants cost about the same)."""
+    return [list(range(g, n, jobs)) for g in range(min(jobs, n))] or [[]]
+
+
+def _load_kernels(rec: Recording, designs, substep_s) -> None:
+    """Load the compiled plant and summary kernels (numba's target and cache) in this
+    process before forking, so that every worker inherits them instead of loading its own."""
+    from .actuators import Plant
+
+    nsurf = len(SURFACE_IDS)
+    for a, _ in designs:
+        if not a.is_ideal:
+            p = Plant(list(a.designs), stops_m=[s.travel_m for s in surfaces()], hydraulic=a.hydraulic)
+            z = np.zeros((1, nsurf))
+            p.simulate(rec.dt_s, z, z, np.full((1, 1), 288.15), substep_s=substep_s)
+            break
+    z = np.zeros((1, nsurf))
+    _surface_stats(np.zeros((len(SURFACE_STATS), nsurf)), z, z, z, z, z, z, z)
+    _supply_totals(np.zeros(5), *(np.zeros(1),) * 4)
 
 
 def _drive(rec: Recording, drive: str) -> str:
@@ -660,11 +740,16 @@ def design_label(spec, arch) -> str:
 
 def compare(recording, designs: Sequence, out_dir=None, write_log: bool = True, drive: str = "auto",
             start="auto", figure: bool = True, recompute_bay: bool = False,
-            substep_s: float | None = None) -> pd.DataFrame:
+            substep_s: float | None = None, jobs: int | None = None) -> pd.DataFrame:
     """Replay one recording through several designs; return the comparison table.
 
     With ``out_dir``: ``DIR/<label>/log.parquet`` + ``summary.json`` per design,
     ``DIR/comparison.csv`` and ``DIR/comparison.png``.
+
+    ``jobs``: worker processes (default: one per usable CPU, at most one per design;
+    Linux, forked while no other thread runs, else this process alone). The designs are
+    dealt to the workers; each streams the recording through its designs, so the results
+    are those of a single process bit for bit. ``table.attrs["jobs"]`` says how many ran.
 
     Returns
     -------
@@ -683,8 +768,11 @@ def compare(recording, designs: Sequence, out_dir=None, write_log: bool = True, 
         labels.append(label)
         archs.append((a, Path(out_dir) / _safe(label) if out_dir is not None else None))
     draw = out_dir is not None and figure  # its curves come from the pass, logs or not
+    fig_axes = []
+    n_jobs = _jobs(jobs, [a for a, _ in archs])
     flights, curves = _replay_all(rec, archs, drive=drive, write_log=write_log, start=start,
-                                  recompute_bay=recompute_bay, substep_s=substep_s, figure=draw)
+                                  recompute_bay=recompute_bay, substep_s=substep_s, figure=draw,
+                                  jobs=n_jobs, meanwhile=(lambda: fig_axes.append(_comparison_axes())) if draw else None)
     rows = []
     for (a, _), label, f in zip(archs, labels, flights, strict=True):
         s = f.summary
@@ -704,8 +792,9 @@ def compare(recording, designs: Sequence, out_dir=None, write_log: bool = True, 
         out = Path(out_dir)
         atomic_write_bytes(out / COMPARISON_TABLE_NAME, table.to_csv(index=False).encode())
         if draw:
-            _draw_comparison(curves, labels, out / COMPARISON_FIGURE_NAME, [a.name for a, _ in archs])
+            _draw_comparison(curves, labels, out / COMPARISON_FIGURE_NAME, [a.name for a, _ in archs], fig_axes[0])
     table.attrs["flights"] = flights
+    table.attrs["jobs"] = n_jobs
     return table
 
 
@@ -735,14 +824,32 @@ def comparison_fig(curves, labels, architectures=None):
     A bare :class:`matplotlib.figure.Figure` with a fixed layout: pyplot's import and the
     constrained layout were most of a four-design replay's figure time (≈ 0.9 s of 1.5 s).
     """
-    from matplotlib.figure import Figure
+    return _plot_comparison(_comparison_axes(), curves, labels, architectures)
 
-    from .palette import arch_color
+
+def _comparison_axes():
+    """The comparison figure without its curves: matplotlib's import, the panels and their
+    labels — what can be built before the curves exist (while the designs replay)."""
+    from matplotlib.figure import Figure
 
     show = _FIGURE_SURFACES
     fig = Figure(figsize=(10, 2.2 * (len(show) + 1)))
     axes = fig.subplots(len(show) + 1, 1, sharex=True)
     fig.subplots_adjust(left=0.11, right=0.98, bottom=0.045, top=0.965, hspace=0.12)
+    for ax, sid in zip(axes, show, strict=False):
+        ax.set_ylabel(f"{sid}\n[°C]")
+        ax.grid(alpha=0.3)
+    axes[-1].set_ylabel("shaft power\n[kW]")
+    axes[-1].grid(alpha=0.3)
+    axes[-1].set_xlabel("time [min]")
+    axes[0].set_title("replay: actuator temperatures (bay temperature dotted in each panel) and shaft power")
+    return fig, axes
+
+
+def _plot_comparison(fig_axes, curves, labels, architectures=None):
+    from .palette import arch_color
+
+    fig, axes = fig_axes
     tm = curves["time_s"] / 60.0
     names = list(architectures) if architectures is not None else list(labels)
     seen: dict[str, int] = {}
@@ -756,21 +863,16 @@ def comparison_fig(curves, labels, architectures=None):
     if curves["designs"]:
         for i, ax in enumerate(axes[:-1]):
             ax.plot(tm, curves["T_bay_K"] - 273.15, "k:", label="bay" if i == 0 else None)
-    for ax, sid in zip(axes, show, strict=False):
-        ax.set_ylabel(f"{sid}\n[°C]")
-        ax.grid(alpha=0.3)
-    axes[-1].set_ylabel("shaft power\n[kW]")
-    axes[-1].grid(alpha=0.3)
-    axes[-1].set_xlabel("time [min]")
     axes[0].legend(loc="best", fontsize=8)
-    axes[0].set_title("replay: actuator temperatures (bay temperature dotted in each panel) and shaft power")
     return fig
 
 
-def _draw_comparison(curves, labels, path, architectures=None) -> Path:
+def _draw_comparison(curves, labels, path, architectures=None, fig_axes=None) -> Path:
+    """Draw the figure (into ``fig_axes`` of :func:`_comparison_axes` when given) and write
+    it atomically."""
     import os
 
-    fig = comparison_fig(curves, labels, architectures)
+    fig = _plot_comparison(fig_axes or _comparison_axes(), curves, labels, architectures)
     p = Path(path)
     tmp = p.with_name(f".{p.name}.{os.getpid()}.tmp.png")
     fig.savefig(tmp, dpi=90)

@@ -7,10 +7,14 @@ issue's acceptance figures), from a log of every frame and from a decimated log.
 
 from __future__ import annotations
 
+import json
+import subprocess
+import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from hingeline.cosim import fly
@@ -118,3 +122,33 @@ def test_replay_through_another_design_differs_as_expected(flights):
     # loop (open loop cannot see that), so only the order of magnitude must hold
     own = fl["sha"].summary.to_dict()
     assert sha["shaft_energy_J"] == pytest.approx(own["shaft_energy_J"], rel=0.25)
+
+
+def test_four_designs_in_two_processes_equal_one_process(flights, tmp_path):
+    """``hingeline replay`` of the flown EHA doublet through eha, ema, sha and EHA option 2
+    with its logs: the designs dealt to two forked workers (``-j 2``) give the logs,
+    summaries, table and figure of one process (``-j 1``), bit for bit."""
+    d, _ = flights
+    opt2 = tmp_path / "option2.toml"
+    opt2.write_text('[architecture]\nname = "eha-option-2"\n\n[eha]\ndisplacement_factor = 2.0\n')
+    designs = ["--arch", "eha", "--arch", "ema", "--arch", "sha", "--arch", f"eha:{opt2}"]
+    out = {}
+    for jobs in (1, 2):
+        out[jobs] = tmp_path / f"j{jobs}"
+        p = subprocess.run([sys.executable, "-m", "hingeline", "replay", str(d / "eha"), *designs, "--logs",
+                            "-j", str(jobs), "--out", str(out[jobs])], capture_output=True, text=True, timeout=600)
+        assert p.returncode == 0, p.stderr
+        assert f"4 designs on {jobs} process" in p.stdout
+    wall = {"wall_time_s", "plant_wall_s", "realtime_factor"}
+    for design in ("eha", "ema", "sha", "eha-option-2"):
+        one, two = (json.loads((out[j] / design / "summary.json").read_text()) for j in (1, 2))
+        for s in (one, two):
+            for k in wall:
+                s.pop(k, None)
+                s["replay"].pop(k, None)
+        assert one == two, design
+        a, b = (pd.read_parquet(out[j] / design / "log.parquet") for j in (1, 2))
+        pd.testing.assert_frame_equal(a, b, check_exact=True)
+        assert np.isfinite(a["supply.shaft_power_W"]).all()
+    for name in ("comparison.csv", "comparison.png"):
+        assert (out[1] / name).read_bytes() == (out[2] / name).read_bytes(), name

@@ -38,6 +38,9 @@ def register(sub) -> None:
     p.add_argument("--logs", action="store_true",
                    help="with several designs, write each design's log.parquet too (one design: "
                    "always, unless --summary-only); the comparison needs only the summaries")
+    p.add_argument("-j", "--jobs", type=int, default=None, metavar="N",
+                   help="with several designs, worker processes (default: one per CPU, at most one "
+                   "per design; results identical to -j 1)")
     p.add_argument("--out", default="hingeline-out/replay", metavar="DIR",
                    help="output directory, replaced only when every design replayed (default: %(default)s)")
     p.set_defaults(func=main)
@@ -62,6 +65,8 @@ def main(args) -> int:
     start = args.start if args.start == "auto" else check_finite("--start", args.start)
     check_flag("--dt", args.dt, lo=1e-6)
     check_flag("--substep", args.substep, lo=1e-6)
+    if args.jobs is not None and args.jobs < 1:
+        raise HingelineError(f"--jobs: expected a positive integer, got {args.jobs}")
     sub = args.substep if args.substep is not None else (FAST_SUBSTEP_S if args.fast else None)
     if len(designs) > 1 and args.config:
         raise HingelineError("replay: --config applies to one --arch; with several, write arch:config.toml")
@@ -84,10 +89,11 @@ def main(args) -> int:
     with output_folder(out) as tmp:
         table = compare(rec, designs, out_dir=tmp.tmp, write_log=write_logs, drive=args.drive,
                         start=start, recompute_bay=args.recompute_bay, substep_s=sub,
-                        figure=not args.summary_only)
+                        figure=not args.summary_only, jobs=args.jobs)
     print(format_table(table))
     for f in table.attrs["flights"]:
         print(summary_line(f.summary))
     print(f"wrote {out / COMPARISON_TABLE_NAME}" + ("" if args.summary_only else f", {out / COMPARISON_FIGURE_NAME}")
-          + " and one summary" + (" and log" if write_logs else "") + " per design")
+          + " and one summary" + (" and log" if write_logs else "") + " per design"
+          + f" ({len(designs)} designs on {table.attrs['jobs']} process{'es' if table.attrs['jobs'] > 1 else ''})")
     return 0

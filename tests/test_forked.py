@@ -1,0 +1,82 @@
+"""hingeline.forked: work in forked children, results and errors back in the parent.
+
+Each check runs in a fresh interpreter: forking the test runner itself (pytest-xdist keeps
+threads alive) is what :func:`hingeline.forked.can_fork` refuses.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+import threading
+
+from hingeline.forked import can_fork
+
+
+def _python(code: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True,
+                          timeout=120)
+
+
+def test_results_in_item_order_from_other_processes_and_meanwhile_in_the_parent():
+    p = _python("""
+        import os
+        from hingeline.forked import run_forked
+        parent = os.getpid()
+        seen = []
+        out = run_forked(lambda x: (x * x, os.getpid()), [3, 1, 2], meanwhile=lambda: seen.append(os.getpid()))
+        assert [v for v, _ in out] == [9, 1, 4], out
+        pids = {pid for _, pid in out}
+        assert parent not in pids and len(pids) == 3, (parent, pids)
+        assert seen == [parent]
+        print("ok")
+    """)
+    assert p.returncode == 0 and p.stdout.strip() == "ok", p.stderr
+
+
+def test_a_child_error_is_raised_in_the_parent_and_its_warnings_issued_once():
+    p = _python("""
+        import warnings
+        from hingeline.errors import HingelineError
+        from hingeline.forked import run_forked
+        def work(x):
+            warnings.warn("same in every child", UserWarning)
+            if x == 2:
+                raise HingelineError("design 2: bad")
+            return x
+        with warnings.catch_warnings(record=True) as log:
+            warnings.simplefilter("always")
+            try:
+                run_forked(work, [1, 2, 3])
+            except HingelineError as e:
+                print(e)
+        print(len([w for w in log if str(w.message) == "same in every child"]))
+    """)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.split("\n")[:2] == ["design 2: bad", "1"]
+
+
+def test_a_killed_child_is_one_error_line():
+    p = _python("""
+        import os, signal
+        from hingeline.errors import HingelineError
+        from hingeline.forked import run_forked
+        try:
+            run_forked(lambda x: os.kill(os.getpid(), signal.SIGKILL) if x else 0, [0, 1])
+        except HingelineError as e:
+            print(e)
+    """)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip() == "a worker process ended without its result (signal SIGKILL)"
+
+
+def test_no_fork_while_another_thread_runs():
+    stop = threading.Event()
+    t = threading.Thread(target=stop.wait)
+    t.start()
+    try:
+        assert not can_fork()
+    finally:
+        stop.set()
+        t.join()
