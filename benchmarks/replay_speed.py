@@ -8,7 +8,11 @@ Usage: ``python benchmarks/replay_speed.py [--record-arch eha] [--repeat 3] [--r
    option 2; a summary per design, the comparison table and figure), each in its own
    process, interleaved and repeated ``--repeat`` times (best of each): wall time, CPU time
    and peak resident memory side by side, and their ratios. Targets: four-design replay
-   ≤ 0.6× one flight, ≤ 800 MB. The same with ``--logs`` and ``--summary-only`` is printed too.
+   ≤ 0.6× one flight, ≤ 800 MB. The same with ``--logs``, ``--summary-only`` and ``-j 1``
+   (the designs in one process instead of one worker per CPU) is printed too. CPU time
+   includes the worker processes; the peak memory of a replay with workers is measured in
+   one more run as the summed proportional set size (PSS: shared pages divided among the
+   processes that share them) of the command and its workers, sampled every 20 ms.
 2. Plant only: the recording replayed in process through every design's full plant with the
    co-simulation's plant sub-step (0.5 ms, "exact") and with ``--fast`` (2.5 ms); best of
    ``--repeat``, the numba cache loaded outside the timing. Figures: plant real-time factor
@@ -17,7 +21,7 @@ Usage: ``python benchmarks/replay_speed.py [--record-arch eha] [--repeat 3] [--r
 3. Agreement: the replay of the recorded design against its own closed-loop summary
    (maximum temperature difference, relative energy differences).
 
-``--recording`` or ``--synthetic`` (a 40-minute synthetic manoeuvring recording at 100 Hz)
+``--end-to-end-only`` stops after part 1. ``--recording`` or ``--synthetic`` (a 40-minute synthetic manoeuvring recording at 100 Hz)
 replace the flown mission (then without the end-to-end figures). The last line is one JSON
 object.
 """
@@ -73,6 +77,45 @@ def measured(cmd: list[str]) -> dict:
             "peak_MB": ru.ru_maxrss / 1024}
 
 
+def _tree(pid: int) -> list[int]:
+    """``pid`` and its descendants (from /proc/*/stat)."""
+    parent: dict[int, int] = {}
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                with open(f"/proc/{d}/stat") as f:
+                    parent[int(d)] = int(f.read().rsplit(")", 1)[1].split()[1])
+            except (OSError, IndexError, ValueError):
+                pass
+    out, todo = [], [pid]
+    while todo:
+        p = todo.pop()
+        out.append(p)
+        todo += [c for c, pp in parent.items() if pp == p]
+    return out
+
+
+def tree_memory(cmd: list[str], every_s: float = 0.02) -> dict:
+    """Run a command once; the peak over time of the summed PSS and RSS of it and its
+    descendants [MB] (not timed: the sampling costs CPU)."""
+    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    pss = rss = 0.0
+    while p.poll() is None:
+        tot = {"Pss:": 0, "Rss:": 0}
+        for q in _tree(p.pid):
+            try:
+                with open(f"/proc/{q}/smaps_rollup") as f:
+                    for line in f:
+                        k = line.split()[0]
+                        if k in tot:
+                            tot[k] += int(line.split()[1])
+            except OSError:
+                pass
+        pss, rss = max(pss, tot["Pss:"] / 1024), max(rss, tot["Rss:"] / 1024)
+        time.sleep(every_s)
+    return {"pss_MB": pss, "rss_sum_MB": rss}
+
+
 def _best(a: dict | None, b: dict) -> dict:
     return b if a is None else {k: min(a[k], b[k]) for k in b}
 
@@ -89,10 +132,12 @@ def end_to_end(args, tmp: Path) -> dict:
         for key, cmd in (
                 ("flight", [*hl, "run", "mission", "--arch", args.record_arch, "--out", str(mission), "--no-progress"]),
                 ("replay", [*hl, "replay", str(mission), *designs, "--out", str(tmp / "replay")]),
+                ("replay_serial", [*hl, "replay", str(mission), *designs, "-j", "1", "--out", str(tmp / "replay-1")]),
                 ("replay_logs", [*hl, "replay", str(mission), *designs, "--logs", "--out", str(tmp / "replay-l")]),
                 ("replay_summary_only", [*hl, "replay", str(mission), *designs, "--summary-only",
                                          "--out", str(tmp / "replay-s")])):
             best[key] = _best(best.get(key), measured(cmd))
+    best["replay_tree"] = tree_memory([*hl, "replay", str(mission), *designs, "--out", str(tmp / "replay-m")])
     return best
 
 
@@ -128,6 +173,7 @@ def main() -> int:
     ap.add_argument("--recording")
     ap.add_argument("--synthetic", action="store_true")
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--end-to-end-only", action="store_true", help="skip the plant-only figures (parts 2, 3)")
     args = ap.parse_args()
     warnings.simplefilter("ignore")  # sizing extrapolation warnings of the default designs
     from hingeline.config import architecture
@@ -141,11 +187,18 @@ def main() -> int:
             print(f"closed-loop flight ({args.record_arch}, hingeline run mission): {fl['wall_s']:6.2f} s wall "
                   f"{fl['cpu_s']:6.2f} s CPU, peak {fl['peak_MB']:5.0f} MB  [best of {args.repeat}]")
             for lab, r in (("four-design replay (summaries, table, figure)", e2e["replay"]),
+                           ("  the same in one process (-j 1)", e2e["replay_serial"]),
                            ("  the same with --logs (4 x 90 MB written)", e2e["replay_logs"]),
                            ("  the same with --summary-only (no figure)", e2e["replay_summary_only"])):
                 print(f"{lab:46s}: {r['wall_s']:6.2f} s wall {r['cpu_s']:6.2f} s CPU, peak {r['peak_MB']:5.0f} MB"
                       f" = {r['wall_s'] / fl['wall_s']:.2f}x the flight wall, {r['cpu_s'] / fl['cpu_s']:.2f}x CPU")
+            m = e2e["replay_tree"]
+            print(f"four-design replay, all its processes together: peak PSS {m['pss_MB']:.0f} MB "
+                  f"(summed RSS {m['rss_sum_MB']:.0f} MB, shared pages counted in every process)")
             print("targets: four-design replay <= 0.6x one closed-loop flight, peak <= 800 MB")
+        if args.end_to_end_only and e2e is not None:
+            print(json.dumps({"end_to_end": e2e}))
+            return 0
         path, what, closed, rec_arch = record(args, tmp)
         t0 = time.perf_counter()
         rec = read_recording(path, columns=())

@@ -272,3 +272,25 @@ def test_designs_replay_in_this_process_while_another_thread_runs(tmp_path):
     finally:
         stop.set()
         t.join()
+
+
+def test_streamed_log_checked_for_finite_values_and_where_the_plant_engaged(tmp_path, monkeypatch):
+    """A Parquet log is checked chunk by chunk (the error names the row of the whole log) and
+    its engagement row found from the loss columns of an old log without plant_engaged."""
+    import hingeline.recording as R
+
+    monkeypatch.setattr(R, "CHUNK_ROWS", 64)
+    df = recording(duration_s=3.0)
+    for sid in SURFACE_IDS:
+        df[f"{sid}.power_loss_W"] = np.where(df.index >= 150, 1.0, 0.0)
+    src = tmp_path / "ok" / "log.parquet"
+    src.parent.mkdir()
+    df.to_parquet(src, index=False)
+    assert read_recording(src).engage_row == 150
+    bad = df.copy()
+    bad.loc[200, "rudder.cmd_rad"] = np.nan
+    src = tmp_path / "bad" / "log.parquet"
+    src.parent.mkdir()
+    bad.to_parquet(src, index=False)
+    with pytest.raises(HingelineError, match=r"'rudder.cmd_rad' has a missing or non-finite value at row 200$"):
+        read_recording(src)

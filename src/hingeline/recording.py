@@ -195,9 +195,11 @@ def _read_streamed(p: Path, dt_s) -> Recording | None:
             _, step, resampled = _resample(pd.DataFrame({"time_s": t}), p.name, dt_s, frame_dt)
             if resampled:
                 return None
-            cols = replay_columns(have)
-            _validate_columns(cols, p.name)
+            _validate_columns(have, p.name)
             rule = _engage_rule(have)
+            # Only what is checked (the required columns) and what says where the plant
+            # engaged, as arrays: the replay reads the rest when it streams the recording.
+            cols = [c for c in have if c in set(_checked_columns(have)) | set(_engage_columns(rule))]
             engage = None
             for k, batch in _batches(f, cols):
                 _validate_values(batch, p.name, False, first_row=k)
@@ -213,12 +215,11 @@ def _read_streamed(p: Path, dt_s) -> Recording | None:
 
 
 def _batches(f, cols, rows: int = CHUNK_ROWS):
-    """``(first row, DataFrame)`` of a ParquetFile's columns, ``rows`` at a time."""
+    """``(first row, {column: numpy array})`` of a ParquetFile's columns, ``rows`` at a time."""
     k = 0
     for batch in f.iter_batches(batch_size=rows, columns=cols):
-        df = batch.to_pandas()
-        yield k, df
-        k += len(df)
+        yield k, {c: batch.column(i).to_numpy(zero_copy_only=False) for i, c in enumerate(batch.schema.names)}
+        k += batch.num_rows
 
 
 def _read_csv(p: Path) -> pd.DataFrame:
@@ -264,14 +265,20 @@ def _validate_columns(columns, name: str) -> None:
             raise HingelineError(f"replay: {name}: missing column '{s}.cmd_rad' or '{s}.pos_rad' ({_expected()})")
 
 
-def _validate_values(df: pd.DataFrame, name: str, csv: bool, first_row: int = 0) -> None:
-    """The required columns numeric and finite (rows numbered from ``first_row``)."""
-    needed = [*REQUIRED]
+def _checked_columns(have) -> list[str]:
+    """The columns :func:`_validate_values` checks, of those in ``have``."""
+    cols = [*REQUIRED]
     for s in SURFACE_IDS:
-        needed += [c for c in (f"{s}.cmd_rad", f"{s}.pos_rad", f"{s}.hinge_moment_Nm") if c in df]
-    for c in needed:
+        cols += [c for c in (f"{s}.cmd_rad", f"{s}.pos_rad", f"{s}.hinge_moment_Nm") if c in have]
+    return cols
+
+
+def _validate_values(df, name: str, csv: bool, first_row: int = 0) -> None:
+    """The required columns of ``df`` (a DataFrame or a mapping of arrays) numeric and
+    finite (rows numbered from ``first_row``)."""
+    for c in _checked_columns(df):
         try:
-            v = df[c].to_numpy(dtype=float)
+            v = np.asarray(df[c], dtype=float)
         except (TypeError, ValueError):
             raise HingelineError(f"replay: {name}: column {c!r} must be numeric") from None
         bad = ~np.isfinite(v)
@@ -345,11 +352,17 @@ def _engage_rule(columns) -> str:
     return "none"
 
 
-def _first_engaged(d: pd.DataFrame, rule: str) -> int | None:
+def _engage_columns(rule: str) -> list[str]:
+    """The columns :func:`_first_engaged` reads for ``rule``."""
+    return {"flag": ["plant_engaged"], "loss": [f"{s}.power_loss_W" for s in SURFACE_IDS]}.get(rule, [])
+
+
+def _first_engaged(d, rule: str) -> int | None:
+    """First row of ``d`` (a DataFrame or a mapping of arrays) where the plant was active."""
     if rule == "flag":
-        on = d["plant_engaged"].to_numpy() > 0.5
+        on = np.asarray(d["plant_engaged"]) > 0.5
     else:
-        on = np.abs(d[[f"{s}.power_loss_W" for s in SURFACE_IDS]].to_numpy()).sum(axis=1) > 0
+        on = np.abs(np.column_stack([np.asarray(d[c], dtype=float) for c in _engage_columns(rule)])).sum(axis=1) > 0
     return int(np.argmax(on)) if on.any() else None
 
 

@@ -169,8 +169,9 @@ class _Design:
         self.curves: list[np.ndarray] = []
 
     def chunk(self, k, d, alt, t_bay, dt, inp: _Inputs):
-        per_surface = self.acts.chunk(k, d, t_bay, inp)
-        sup = _supply(per_surface, self.a)
+        logged = self.writer is not None
+        per_surface = self.acts.chunk(k, d, t_bay, inp, logged)
+        sup = _supply(per_surface, self.a, logged)
         self.acc.add(d, per_surface, sup, dt)
         if self.writer is not None:
             cols = _log_columns(d, alt, t_bay, per_surface, sup)
@@ -451,7 +452,8 @@ class _Actuators:
         if self.fmus is not None:
             self.plant.start_fmus(t0, x0, t_bay0, xc0, load0)
 
-    def chunk(self, k: int, d: pd.DataFrame, t_bay: np.ndarray, inp: _Inputs) -> dict:
+    def chunk(self, k: int, d: pd.DataFrame, t_bay: np.ndarray, inp: _Inputs, logged: bool = True) -> dict:
+        """The chunk's per-surface fields (``pos_rad``, only logged, only when ``logged``)."""
         m, nsurf, arm, neu, k0 = len(d), len(SURFACE_IDS), self.arm, self.neutral, self.k0
         j0 = min(max(k0 - k, 0), m)  # first plant row of this chunk
         load = inp.load(j0, arm, neu)
@@ -490,7 +492,8 @@ class _Actuators:
                     fields[f][j0:] = res[f]
         self.prev_x = x[-1].copy()
         return {
-            "cmd_rad": inp.cmd, "pos_rad": deflection_rad(fields["x_m"], arm, neu), "hinge_moment_Nm": inp.hm,
+            "cmd_rad": inp.cmd, "pos_rad": deflection_rad(fields["x_m"], arm, neu) if logged else None,
+            "hinge_moment_Nm": inp.hm,
             "force_N": fields["force_N"], "speed_m_s": fields["v_m_s"],
             "power_in_W": fields["power_in_W"], "power_out_W": fields["power_out_W"],
             "power_loss_W": fields["power_loss_W"], "temperature_K": fields["temp_K"],
@@ -508,8 +511,9 @@ class _Actuators:
 _CHANNEL_FIELDS = ("ch1_power_W", "ch2_power_W", "ch1_winding_K", "ch2_winding_K", "fight_N")
 
 
-def _supply(per_surface: dict, a) -> dict:
-    """The supply chain's log fields from the summed SHA flow and EMA/EHA DC power."""
+def _supply(per_surface: dict, a, logged: bool = True) -> dict:
+    """The supply chain's log fields from the summed SHA flow and EMA/EHA DC power (the
+    systems' pressures, only logged, only when ``logged``)."""
     from .supply import electric_supply, hydraulic_supply
 
     flow_tot = per_surface["flow_m3_s"].sum(axis=1)
@@ -525,8 +529,8 @@ def _supply(per_surface: dict, a) -> dict:
         "pump_loss_W": h["pump_loss_W"],
         "generator_loss_W": e["generator_loss_W"],
         "gearbox_loss_W": h["gearbox_loss_W"] + e["gearbox_loss_W"],
-        "sys1_pressure_Pa": _first_finite(per_surface["_pressure1_Pa"]),
-        "sys2_pressure_Pa": _first_finite(per_surface["_pressure2_Pa"]),
+        "sys1_pressure_Pa": _first_finite(per_surface["_pressure1_Pa"]) if logged else None,
+        "sys2_pressure_Pa": _first_finite(per_surface["_pressure2_Pa"]) if logged else None,
     }
     assert tuple(sup) == tuple(SUPPLY_FIELDS)
     return sup
