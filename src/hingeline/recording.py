@@ -105,20 +105,23 @@ class Recording:
     def chunks(self, columns: Sequence[str], rows: int | None = None):
         """``(first row, DataFrame of columns)`` for consecutive row ranges of ``rows``
         (default :data:`CHUNK_ROWS`)."""
+        for k, a in self.arrays(columns, rows):
+            yield k, pd.DataFrame(a, index=pd.RangeIndex(k, k + len(next(iter(a.values()), ()))), copy=False)
+
+    def arrays(self, columns: Sequence[str], rows: int | None = None):
+        """As :meth:`chunks`, each chunk a ``{column: numpy array}`` (no DataFrame built:
+        what a replay streams)."""
         rows = CHUNK_ROWS if rows is None else int(rows)
         cols = [c for c in columns if c in self.columns]
         if self.frame is not None:
+            whole = {c: self.frame[c].to_numpy() for c in cols}
             for k in range(0, len(self.frame), rows):
-                yield k, self.frame.iloc[k:k + rows][cols]
+                yield k, {c: v[k:k + rows] for c, v in whole.items()}
             return
         import pyarrow.parquet as pq
 
-        k = 0
         with pq.ParquetFile(self.source, pre_buffer=False) as f:  # no file-wide read cache
-            for batch in f.iter_batches(batch_size=rows, columns=cols):
-                df = batch.to_pandas()
-                yield k, df
-                k += len(df)
+            yield from _batches(f, cols, rows)
 
 
 def _expected() -> str:

@@ -177,7 +177,7 @@ class _Design:
             cols = _log_columns(d, alt, t_bay, per_surface, sup)
             self.writer.append_columns([cols[i] for i in self.keep])
         if self.figure_step:
-            rows = np.arange((-k) % self.figure_step, len(d), self.figure_step)
+            rows = np.arange((-k) % self.figure_step, len(alt), self.figure_step)
             temps = per_surface["temperature_K"][rows][:, [SURFACE_IDS.index(s) for s in _FIGURE_SURFACES]]
             self.curves.append(np.column_stack([temps, sup["shaft_power_W"][rows]]))
 
@@ -273,13 +273,14 @@ def _stream(rec: Recording, runs: list[_Design], drive: str, write_log: bool, ba
             step: int) -> np.ndarray | None:
     """One pass over the recording through ``runs``; the bay temperature's figure curve."""
     bay = _Bay(rec.dt_s, bay_recomputed)
-    want = set(replay_columns(rec.columns))
+    # (the recorded losses and engagement flag served read_recording to find the engagement)
+    want = set(replay_columns(rec.columns)) - {"plant_engaged", *(f"{s}.power_loss_W" for s in SURFACE_IDS)}
     if write_log:
         want |= {c for c in log_columns() if c in rec.columns}
     bay_curve = []
     inputs = _RecordedInputs(rec, drive)
-    for k, d in rec.chunks([c for c in rec.columns if c in want]):
-        alt = d["alt_m"].to_numpy(dtype=float)
+    for k, d in rec.arrays([c for c in rec.columns if c in want]):
+        alt = np.asarray(d["alt_m"], dtype=float)
         t_bay = bay.chunk(d, alt)
         inp = inputs.chunk(k, d)  # what every design reads of the chunk, computed once
         for r in runs:
@@ -383,11 +384,11 @@ class _RecordedInputs:
         self.prev_x = None  # last recorded position [m] of the previous chunk
         self.prev_pos = None  # and its deflection [rad]
 
-    def chunk(self, k: int, d: pd.DataFrame) -> _Inputs:
+    def chunk(self, k: int, d: dict) -> _Inputs:
         arm, neu = self.arm, self.neutral
 
         def mat(f):
-            return np.column_stack([d[f"{s}.{f}"].to_numpy(dtype=float) for s in SURFACE_IDS])
+            return np.column_stack([np.asarray(d[f"{s}.{f}"], dtype=float) for s in SURFACE_IDS])
 
         hm = mat("hinge_moment_Nm")
         drv = mat(f"{self.drive}_rad")
@@ -452,9 +453,9 @@ class _Actuators:
         if self.fmus is not None:
             self.plant.start_fmus(t0, x0, t_bay0, xc0, load0)
 
-    def chunk(self, k: int, d: pd.DataFrame, t_bay: np.ndarray, inp: _Inputs, logged: bool = True) -> dict:
+    def chunk(self, k: int, d: dict, t_bay: np.ndarray, inp: _Inputs, logged: bool = True) -> dict:
         """The chunk's per-surface fields (``pos_rad``, only logged, only when ``logged``)."""
-        m, nsurf, arm, neu, k0 = len(d), len(SURFACE_IDS), self.arm, self.neutral, self.k0
+        m, nsurf, arm, neu, k0 = len(t_bay), len(SURFACE_IDS), self.arm, self.neutral, self.k0
         j0 = min(max(k0 - k, 0), m)  # first plant row of this chunk
         load = inp.load(j0, arm, neu)
         x, x_drv = inp.x, inp.x_drv
@@ -462,7 +463,7 @@ class _Actuators:
         if self.plant is not None and j0 < m:
             if k + j0 == k0:
                 x0 = x[j0 - 1] if j0 > 0 else (self.prev_x if self.prev_x is not None else x[0])
-                self._engage(x0, load[j0], x_drv[j0], t_bay[j0], float(d["time_s"].iloc[j0]))
+                self._engage(x0, load[j0], x_drv[j0], t_bay[j0], float(d["time_s"][j0]))
             tp = time.perf_counter()
             res = self.plant.simulate(self.dt, np.ascontiguousarray(x_drv[j0:]), np.ascontiguousarray(load[j0:]),
                                       t_bay[j0:, None], substep_s=self.substep_s)
@@ -547,9 +548,9 @@ def _first_finite(a: np.ndarray) -> np.ndarray:
     return np.where(ok.any(axis=1), a[np.arange(len(a)), first], np.nan)
 
 
-def _log_columns(d: pd.DataFrame, alt, t_bay, per_surface: dict, sup: dict) -> list[np.ndarray]:
+def _log_columns(d: dict, alt, t_bay, per_surface: dict, sup: dict) -> list[np.ndarray]:
     """One chunk of the replayed flight's log, columns in the order of ``hingeline run``."""
-    n = len(d)
+    n = len(alt)
     cols = []
     for c in log_columns():
         if c == "T_bay_K":
@@ -562,7 +563,7 @@ def _log_columns(d: pd.DataFrame, alt, t_bay, per_surface: dict, sup: dict) -> l
             sid, f = c.split(".", 1)
             cols.append(per_surface[f][:, SURFACE_IDS.index(sid)])
         elif c in d:
-            cols.append(d[c].to_numpy(dtype=float))
+            cols.append(np.asarray(d[c], dtype=float))
         elif c == "T_atm_K":
             cols.append(_t_atm(d, alt))
         else:
@@ -570,9 +571,9 @@ def _log_columns(d: pd.DataFrame, alt, t_bay, per_surface: dict, sup: dict) -> l
     return cols
 
 
-def _t_atm(d: pd.DataFrame, alt: np.ndarray) -> np.ndarray:
-    if "T_atm_K" in d and np.isfinite(d["T_atm_K"].to_numpy(dtype=float)).all():
-        return d["T_atm_K"].to_numpy(dtype=float)
+def _t_atm(d: dict, alt: np.ndarray) -> np.ndarray:
+    if "T_atm_K" in d and np.isfinite(np.asarray(d["T_atm_K"], dtype=float)).all():
+        return np.asarray(d["T_atm_K"], dtype=float)
     from .thermal import isa_temperature_K
 
     return np.asarray(isa_temperature_K(alt), dtype=float) * np.ones_like(alt)
@@ -585,10 +586,10 @@ class _Bay:
     def __init__(self, dt_s: float, recompute: bool):
         self.dt, self.recompute, self.last = dt_s, recompute, None
 
-    def chunk(self, d: pd.DataFrame, alt) -> np.ndarray:
+    def chunk(self, d: dict, alt) -> np.ndarray:
         if not self.recompute:
-            return d["T_bay_K"].to_numpy(dtype=float)
-        out = bay_temperature_uniform(self.dt, _t_atm(d, alt), d["mach"].to_numpy(dtype=float),
+            return np.asarray(d["T_bay_K"], dtype=float)
+        out = bay_temperature_uniform(self.dt, _t_atm(d, alt), np.asarray(d["mach"], dtype=float),
                                       prev_K=self.last)
         self.last = float(out[-1])
         return out
@@ -677,7 +678,7 @@ class _Totals:
         self.lo = dict.fromkeys(self._RANGES, math.inf)
         self.hi = dict.fromkeys(self._RANGES, -math.inf)
 
-    def add(self, d: pd.DataFrame, ps: dict, sup: dict, dt: float) -> None:
+    def add(self, d: dict, ps: dict, sup: dict, dt: float) -> None:
         _surface_stats(self.surf, ps["force_N"], ps["hinge_moment_Nm"], ps["speed_m_s"], ps["power_in_W"],
                        ps["power_out_W"], ps["power_loss_W"], ps["temperature_K"])
         _supply_totals(self.supply, sup["shaft_power_W"], sup["loss_W"], sup["flow_m3_s"], sup["bus_current_A"])
@@ -687,7 +688,7 @@ class _Totals:
                 self.sys_peak[k] = max(self.sys_peak[k], float(q.max()))
         for c in self._RANGES:
             if c in d:
-                v = d[c].to_numpy(dtype=float)
+                v = np.asarray(d[c], dtype=float)
                 v = v[np.isfinite(v)]
                 if len(v):
                     self.lo[c] = min(self.lo[c], float(v.min()))
