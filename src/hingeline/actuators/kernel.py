@@ -437,39 +437,6 @@ def _drive_store(work, j, st):
     work[W_EMECH, j] = st[8]
 
 
-@njit(inline="always")
-def _drives1(params, work, k_spring, h, nsub, j):
-    a, pa = _drive_load(params, work, k_spring, h, j)
-    for _ in range(nsub):
-        a = _drive_sub(a, pa)
-    _drive_store(work, j, a)
-
-
-@njit(inline="always")
-def _drives2(params, work, k_spring, h, nsub, j):
-    a, pa = _drive_load(params, work, k_spring, h, j)
-    b, pb = _drive_load(params, work, k_spring, h, j + 1)
-    for _ in range(nsub):
-        a = _drive_sub(a, pa)
-        b = _drive_sub(b, pb)
-    _drive_store(work, j, a)
-    _drive_store(work, j + 1, b)
-
-
-@njit(inline="always")
-def _drives3(params, work, k_spring, h, nsub, j):
-    a, pa = _drive_load(params, work, k_spring, h, j)
-    b, pb = _drive_load(params, work, k_spring, h, j + 1)
-    c, pc = _drive_load(params, work, k_spring, h, j + 2)
-    for _ in range(nsub):
-        a = _drive_sub(a, pa)
-        b = _drive_sub(b, pb)
-        c = _drive_sub(c, pc)
-    _drive_store(work, j, a)
-    _drive_store(work, j + 1, b)
-    _drive_store(work, j + 2, c)
-
-
 
 # -- dual-channel drives -----------------------------------------------------------------
 # Two channels (motor + REU, or motor-pump + REU) on one equivalent shaft: the EMA's two
@@ -636,27 +603,6 @@ def _dual_store(work, j, st):
     work[W_FF, j] = st[11]
 
 
-# The dual-channel groups are compiled once each and called, not inlined into run(): inlined,
-# run()'s cold compile took 95 s, called 38 s, for 12 % more time per dual-channel sub-step.
-@njit(cache=True)
-def _duals1(params, work, state, k_spring, h, nsub, j):
-    a, pa = _dual_load(params, work, state, k_spring, h, j)
-    for _ in range(nsub):
-        a = _dual_sub(a, pa)
-    _dual_store(work, j, a)
-
-
-@njit(cache=True)
-def _duals2(params, work, state, k_spring, h, nsub, j):
-    a, pa = _dual_load(params, work, state, k_spring, h, j)
-    b, pb = _dual_load(params, work, state, k_spring, h, j + 1)
-    for _ in range(nsub):
-        a = _dual_sub(a, pa)
-        b = _dual_sub(b, pb)
-    _dual_store(work, j, a)
-    _dual_store(work, j + 1, b)
-
-
 @njit(inline="always")
 def _dual_shaft(params, work, state, h, j, t_amb):
     """Shaft coefficients of dual drive ``j`` for the channels that drive: inertia
@@ -678,20 +624,6 @@ def _dual_shaft(params, work, state, h, j, t_amb):
     work[W_C1, j] = 1.0 - hb
     work[W_C3, j] = 1.0 / (1.0 + hb)
     work[W_TA, j] = t_amb
-
-@njit(cache=True)
-def _duals3(params, work, state, k_spring, h, nsub, j):
-    a, pa = _dual_load(params, work, state, k_spring, h, j)
-    b, pb = _dual_load(params, work, state, k_spring, h, j + 1)
-    c, pc = _dual_load(params, work, state, k_spring, h, j + 2)
-    for _ in range(nsub):
-        a = _dual_sub(a, pa)
-        b = _dual_sub(b, pb)
-        c = _dual_sub(c, pc)
-    _dual_store(work, j, a)
-    _dual_store(work, j + 1, b)
-    _dual_store(work, j + 2, c)
-
 
 @njit(cache=True)
 def set_channels(params, ctx_state, ctx_work, j, a1, a2):
@@ -977,20 +909,6 @@ def _dual_lanes(params, work, state, k_spring, h, nsub, j0, nl, b):
                                    b[D_E1 * L + ln], b[D_E2 * L + ln], b[D_Q1 * L + ln], b[D_Q2 * L + ln],
                                    b[D_EOUT * L + ln], b[D_FSUM * L + ln], b[D_EMECH * L + ln],
                                    b[D_FF * L + ln]))
-
-
-@njit(inline="always")
-def _groups(nd):
-    """``nd`` drives as ``(n3, n2)`` groups of three and two (and one left over when
-    ``nd`` is 1): no drive alone when it can be paired."""
-    n3 = nd // 3
-    n2 = 0
-    if nd % 3 == 2:
-        n2 = 1
-    elif nd % 3 == 1 and nd >= 4:
-        n3 -= 1
-        n2 = 2
-    return n3, n2
 
 
 @njit(cache=True)
