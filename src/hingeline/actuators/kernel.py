@@ -646,30 +646,34 @@ def set_channels(params, ctx_state, ctx_work, j, a1, a2):
 
 # -- drives across lanes ---------------------------------------------------------------------
 # The drives of a frame go through their sub-steps L at a time, one lane each, in loops over
-# the lanes that LLVM turns into SIMD (AVX2/AVX-512: 4 lanes a vector). A lane takes the
-# unlimited path of its sub-step (neither the current nor the voltage limit binds: 99.96 % of
-# the mission's sub-steps) with every branch of it a select; a lane where a limit binds (or,
-# dual channel, a channel does not drive) is flagged, left unchanged, and redone by the
-# scalar sub-step (_drive_sub, _dual_sub) from the same state. Each lane computes exactly the
-# operations of the scalar sub-step, in the same order (no contraction, no reassociation):
-# logs are bit-identical to the scalar kernel's. The lanes' state and per-frame constants
-# live in a flat buffer of rows L wide (constant offsets, so that LLVM sees the rows are
-# disjoint and vectorises without run-time alias checks); a group of fewer than L drives is
-# padded with copies of its first lane, whose results are dropped.
+# the lanes that LLVM turns into SIMD (4 lanes a vector). A lane takes the unlimited path of
+# its sub-step (neither the current nor the voltage limit binds: 99.96 % of the mission's
+# sub-steps) with every branch of it a select; a lane where a limit binds (or, dual channel,
+# a channel does not drive) is flagged, left unchanged, and redone by the scalar sub-step
+# (_drive_sub, _dual_sub) from the same state. Each lane computes exactly the operations of
+# the scalar sub-step, in the same order (no contraction, no reassociation), so the logs are
+# bit-identical to the scalar kernel's. Without a spring (k_s = 0) and with a non-zero load
+# the force is F exactly in every sub-step (F + 0 x = F), so the load torque, its Coulomb
+# part and the band's implicit coefficients are computed once per frame (the same values).
+# Each group's state and constants live in its own flat buffer of rows L wide (constant
+# offsets: LLVM sees the rows are disjoint and vectorises without run-time alias checks),
+# kept over the frames of one run() call: the constants that depend on parameters only are
+# written at its first frame, those of T_amb (and the channels) when they change. A group of
+# fewer than L drives is padded with copies of its first lane, whose results are dropped.
 #: lanes of a drive group
 L = 8
-# lane rows, single channel: state (and the limit flag), then the per-frame constants
+# lane rows, single channel: state (and the limit flag), the per-frame constants, the
+# spring-free path's constants, the T_amb the friction coefficients are for
 (B_X, B_W, B_Z, B_XR, B_EIN, B_EHEAT, B_EOUT, B_FSUM, B_EMECH, B_LIM, B_XC, B_FE, B_KS, B_RATE,
  B_KXG, B_WMAX, B_G, B_CA, B_CB, B_HJ, B_KA, B_KPW, B_BW, B_C1, B_C2, B_IC2, B_IMAX, B_HKI, B_R,
- B_KT, B_KL, B_UMAX, B_WS, B_HJWS) = range(34)
-NB1 = 34
-# dual channel
+ B_KT, B_KL, B_UMAX, B_WS, B_HJWS, B_TC, B_HBB, B_T0, B_D2B, B_KLF, B_TA) = range(40)
+NB1 = 40
+# dual channel (D_KEY: T_amb and the channels driving, D_KEY2: as a number 2 a1 + a2)
 (D_X, D_W, D_Z, D_XR, D_E1, D_E2, D_Q1, D_Q2, D_EOUT, D_FSUM, D_EMECH, D_FF, D_LIM, D_XC, D_FE,
  D_KS, D_RATE, D_KXG, D_WMAX, D_G, D_CA, D_CB, D_HJ, D_KA2, D_KPW, D_KB5, D_KD, D_DD, D_IDD,
- D_C1, D_IMAX, D_HKI, D_R1, D_R2, D_KT, D_KL, D_U1, D_U2, D_EPS, D_WS, D_HJWS, D_BOTH) = range(42)
-NB2 = 42
-#: length of the lane buffer run() allocates once per call
-NLANE = max(NB1, NB2) * L
+ D_C1, D_IMAX, D_HKI, D_R1, D_R2, D_KT, D_KL, D_U1, D_U2, D_EPS, D_WS, D_HJWS, D_BOTH, D_TC,
+ D_HBB, D_T0, D_DDB, D_KLF, D_KEY, D_KEY2) = range(49)
+NB2 = 49
 
 
 @njit(inline="always")
@@ -682,93 +686,144 @@ def _torque_lane(w, tl, ca, cb, ws, hjws):
     return tle, hb
 
 
+@njit(inline="always")
+def _torque_consts(fe, g, ca, cb, hjws):
+    """The parts of :func:`_load_torque` for a constant force ``fe``: ``c_b |T_L|``,
+    ``c_a T_L`` and the band's implicit term."""
+    tl = fe * g
+    tc = cb * abs(tl)
+    return tc, ca * tl, hjws * tc
+
+
+@njit(inline="always")
+def _drive_lane(b, ln, h, fast):
+    """One lane of :func:`_drive_lanes`, one sub-step: 1 if a limit binds (state kept)."""
+    # _drive_sub's unlimited path (the same operations in the same order)
+    x = b[B_X * L + ln]
+    w = b[B_W * L + ln]
+    z = b[B_Z * L + ln]
+    xr = b[B_XR * L + ln]
+    g = b[B_G * L + ln]
+    xr1 = xr + _clip(b[B_XC * L + ln] - xr, b[B_RATE * L + ln])
+    wr = _clip(b[B_KXG * L + ln] * (xr1 - x), b[B_WMAX * L + ln])
+    kpw = b[B_KPW * L + ln]
+    bwr = b[B_BW * L + ln] * wr
+    if fast:
+        # (selects of a loaded value against a computed one: LLVM turns a select of two
+        # loads into a load from a selected address, a gather, and would not vectorise)
+        f = b[B_FE * L + ln]
+        ws = b[B_WS * L + ln]
+        band = (w < ws) & (w > -ws)
+        tc = b[B_TC * L + ln]
+        tle = b[B_T0 * L + ln] + (tc if w >= ws else (-tc if w <= -ws else 0.0))
+        hb = b[B_HBB * L + ln] if band else 0.0
+        c0 = w * (b[B_C1 * L + ln] - hb) - b[B_HJ * L + ln] * tle
+        d2 = b[B_D2B * L + ln] if band else b[B_C2 * L + ln] + 0.0
+        klf = b[B_KLF * L + ln]
+    else:
+        f = b[B_FE * L + ln] + b[B_KS * L + ln] * x
+        tle, hb = _torque_lane(w, f * g, b[B_CA * L + ln], b[B_CB * L + ln], b[B_WS * L + ln],
+                               b[B_HJWS * L + ln])
+        c0 = w * (b[B_C1 * L + ln] - hb) - b[B_HJ * L + ln] * tle
+        dv = 1.0 / (b[B_IC2 * L + ln] + hb)
+        d2 = b[B_C2 * L + ln] if hb == 0.0 else dv
+        klf = b[B_KL * L + ln] * f
+    w1 = (c0 + b[B_KA * L + ln] * (kpw * bwr + z)) * d2
+    i = kpw * (bwr - w1) + z
+    r = b[B_R * L + ln]
+    kt = b[B_KT * L + ln]
+    u = r * i + kt * w1
+    lim = (abs(i) > b[B_IMAX * L + ln]) | (abs(u) > b[B_UMAX * L + ln])
+    z1 = z + b[B_HKI * L + ln] * (wr - w1)
+    wm = 0.5 * (w + w1)
+    ui = i * (r * i + kt * wm)
+    e_in = b[B_EIN * L + ln]
+    e_heat = b[B_EHEAT * L + ln]
+    e_mech = b[B_EMECH * L + ln]
+    e_out = b[B_EOUT * L + ln]
+    f_sum = b[B_FSUM * L + ln]
+    v = g * wm - klf
+    # a limited lane keeps its state for the scalar sub-step below
+    b[B_X * L + ln] = x if lim else x + h * v
+    b[B_W * L + ln] = w if lim else w1
+    b[B_Z * L + ln] = z if lim else z1
+    b[B_XR * L + ln] = xr if lim else xr1
+    b[B_EIN * L + ln] = e_in if lim else e_in + (ui if ui > 0.0 else 0.0)
+    b[B_EHEAT * L + ln] = e_heat if lim else e_heat + i * i
+    b[B_EMECH * L + ln] = e_mech if lim else e_mech + kt * i * wm
+    b[B_EOUT * L + ln] = e_out if lim else e_out + f * v
+    b[B_FSUM * L + ln] = f_sum if lim else f_sum + f
+    b[B_LIM * L + ln] = 1.0 if lim else 0.0
+    return 1 if lim else 0
+
+
 @njit(cache=True, error_model="numpy")
-def _drive_lanes(params, work, k_spring, h, nsub, j0, nl, b):
+def _drive_lanes(params, work, k_spring, h, nsub, j0, nl, b, first):
     """Single-channel drives ``j0 .. j0 + nl − 1`` (``nl ≤ L``) over the frame's sub-steps,
-    one lane each (see the block comment above); state in and out through ``work``."""
+    one lane each (see the block comment above); state in and out through ``work``, the
+    group's buffer ``b`` (filled at the ``first`` frame of a run() call)."""
+    fast = True
     for ln in range(L):
         j = j0 + ln if ln < nl else j0
-        (xc, fe, ks, rate, kxg, wmax, g, ca, cb, hj, ka, kpw, bw, c1, c2, c3, imax, hki, r, kt, _h,
-         kl, umax, c4, kar, ir, ws, hjws, ic2, ic3, ic4) = _drive_consts(
-            params, j, h, work[W_XC, j], work[W_FE, j], k_spring[j], work[W_C1, j], work[W_C2, j],
-            work[W_C3, j], work[W_RT, j], work[W_C4, j])
+        if first:
+            (xc, fe, ks, rate, kxg, wmax, g, ca, cb, hj, ka, kpw, bw, c1, c2, c3, imax, hki, r, kt,
+             _h, kl, umax, c4, kar, ir, ws, hjws, ic2, ic3, ic4) = _drive_consts(
+                params, j, h, work[W_XC, j], work[W_FE, j], k_spring[j], work[W_C1, j],
+                work[W_C2, j], work[W_C3, j], work[W_RT, j], work[W_C4, j])
+            b[B_KS * L + ln] = ks
+            b[B_RATE * L + ln] = rate
+            b[B_KXG * L + ln] = kxg
+            b[B_WMAX * L + ln] = wmax
+            b[B_G * L + ln] = g
+            b[B_CA * L + ln] = ca
+            b[B_CB * L + ln] = cb
+            b[B_HJ * L + ln] = hj
+            b[B_KA * L + ln] = ka
+            b[B_KPW * L + ln] = kpw
+            b[B_BW * L + ln] = bw
+            b[B_IMAX * L + ln] = imax
+            b[B_HKI * L + ln] = hki
+            b[B_KT * L + ln] = kt
+            b[B_KL * L + ln] = kl
+            b[B_UMAX * L + ln] = umax
+            b[B_WS * L + ln] = ws
+            b[B_HJWS * L + ln] = hjws
+            b[B_TA * L + ln] = math.nan
+        if b[B_TA * L + ln] != work[W_TA, j]:
+            # friction coefficients of a new T_amb (as _drive_consts forms them)
+            b[B_TA * L + ln] = work[W_TA, j]
+            b[B_C1 * L + ln] = work[W_C1, j]
+            b[B_C2 * L + ln] = work[W_C2, j]
+            b[B_IC2 * L + ln] = 1.0 / work[W_C2, j]
         b[B_X * L + ln] = work[W_X, j]
         b[B_W * L + ln] = work[W_W, j]
         b[B_Z * L + ln] = work[W_Z, j]
         b[B_XR * L + ln] = work[W_XR, j]
         for c in range(B_EIN, B_LIM + 1):
             b[c * L + ln] = 0.0
-        b[B_XC * L + ln] = xc
+        fe = work[W_FE, j]
+        b[B_XC * L + ln] = work[W_XC, j]
         b[B_FE * L + ln] = fe
-        b[B_KS * L + ln] = ks
-        b[B_RATE * L + ln] = rate
-        b[B_KXG * L + ln] = kxg
-        b[B_WMAX * L + ln] = wmax
-        b[B_G * L + ln] = g
-        b[B_CA * L + ln] = ca
-        b[B_CB * L + ln] = cb
-        b[B_HJ * L + ln] = hj
-        b[B_KA * L + ln] = ka
-        b[B_KPW * L + ln] = kpw
-        b[B_BW * L + ln] = bw
-        b[B_C1 * L + ln] = c1
-        b[B_C2 * L + ln] = c2
-        b[B_IC2 * L + ln] = ic2
-        b[B_IMAX * L + ln] = imax
-        b[B_HKI * L + ln] = hki
-        b[B_R * L + ln] = r
-        b[B_KT * L + ln] = kt
-        b[B_KL * L + ln] = kl
-        b[B_UMAX * L + ln] = umax
-        b[B_WS * L + ln] = ws
-        b[B_HJWS * L + ln] = hjws
+        b[B_R * L + ln] = work[W_RT, j]
+        fast = fast and b[B_KS * L + ln] == 0.0 and fe != 0.0
+    if fast:
+        for ln in range(L):
+            tc, t0, hbb = _torque_consts(b[B_FE * L + ln], b[B_G * L + ln], b[B_CA * L + ln],
+                                         b[B_CB * L + ln], b[B_HJWS * L + ln])
+            b[B_TC * L + ln] = tc
+            b[B_T0 * L + ln] = t0
+            b[B_HBB * L + ln] = hbb
+            b[B_D2B * L + ln] = b[B_C2 * L + ln] if hbb == 0.0 else 1.0 / (b[B_IC2 * L + ln] + hbb)
+            fast = fast and t0 != 0.0
+            b[B_KLF * L + ln] = b[B_KL * L + ln] * b[B_FE * L + ln]
     for _ in range(nsub):
         nlim = 0
-        for ln in range(L):
-            # _drive_sub's unlimited path (the same operations in the same order)
-            x = b[B_X * L + ln]
-            w = b[B_W * L + ln]
-            z = b[B_Z * L + ln]
-            xr = b[B_XR * L + ln]
-            xc = b[B_XC * L + ln]
-            g = b[B_G * L + ln]
-            xr1 = xr + _clip(xc - xr, b[B_RATE * L + ln])
-            wr = _clip(b[B_KXG * L + ln] * (xr1 - x), b[B_WMAX * L + ln])
-            f = b[B_FE * L + ln] + b[B_KS * L + ln] * x
-            tle, hb = _torque_lane(w, f * g, b[B_CA * L + ln], b[B_CB * L + ln], b[B_WS * L + ln],
-                                   b[B_HJWS * L + ln])
-            kpw = b[B_KPW * L + ln]
-            bwr = b[B_BW * L + ln] * wr
-            c0 = w * (b[B_C1 * L + ln] - hb) - b[B_HJ * L + ln] * tle
-            dv = 1.0 / (b[B_IC2 * L + ln] + hb)
-            d2 = b[B_C2 * L + ln] if hb == 0.0 else dv
-            w1 = (c0 + b[B_KA * L + ln] * (kpw * bwr + z)) * d2
-            i = kpw * (bwr - w1) + z
-            r = b[B_R * L + ln]
-            kt = b[B_KT * L + ln]
-            u = r * i + kt * w1
-            lim = (abs(i) > b[B_IMAX * L + ln]) | (abs(u) > b[B_UMAX * L + ln])
-            nlim += 1 if lim else 0
-            z1 = z + b[B_HKI * L + ln] * (wr - w1)
-            wm = 0.5 * (w + w1)
-            ui = i * (r * i + kt * wm)
-            e_in = b[B_EIN * L + ln]
-            e_heat = b[B_EHEAT * L + ln]
-            e_mech = b[B_EMECH * L + ln]
-            e_out = b[B_EOUT * L + ln]
-            f_sum = b[B_FSUM * L + ln]
-            v = g * wm - b[B_KL * L + ln] * f
-            # a limited lane keeps its state for the scalar sub-step below
-            b[B_X * L + ln] = x if lim else x + h * v
-            b[B_W * L + ln] = w if lim else w1
-            b[B_Z * L + ln] = z if lim else z1
-            b[B_XR * L + ln] = xr if lim else xr1
-            b[B_EIN * L + ln] = e_in if lim else e_in + (ui if ui > 0.0 else 0.0)
-            b[B_EHEAT * L + ln] = e_heat if lim else e_heat + i * i
-            b[B_EMECH * L + ln] = e_mech if lim else e_mech + kt * i * wm
-            b[B_EOUT * L + ln] = e_out if lim else e_out + f * v
-            b[B_FSUM * L + ln] = f_sum if lim else f_sum + f
-            b[B_LIM * L + ln] = 1.0 if lim else 0.0
+        if fast:
+            for ln in range(L):
+                nlim += _drive_lane(b, ln, h, True)
+        else:
+            for ln in range(L):
+                nlim += _drive_lane(b, ln, h, False)
         if nlim:
             for ln in range(nl):
                 if b[B_LIM * L + ln] != 0.0:
@@ -784,114 +839,156 @@ def _drive_lanes(params, work, k_spring, h, nsub, j0, nl, b):
                     b[B_FSUM * L + ln], b[B_EMECH * L + ln] = s[7], s[8]
     for ln in range(nl):
         _drive_store(work, j0 + ln, (b[B_X * L + ln], b[B_W * L + ln], b[B_Z * L + ln], b[B_XR * L + ln],
-                                    b[B_EIN * L + ln], b[B_EHEAT * L + ln], b[B_EOUT * L + ln],
-                                    b[B_FSUM * L + ln], b[B_EMECH * L + ln]))
+                                     b[B_EIN * L + ln], b[B_EHEAT * L + ln], b[B_EOUT * L + ln],
+                                     b[B_FSUM * L + ln], b[B_EMECH * L + ln]))
+
+
+@njit(inline="always")
+def _dual_lane(b, ln, h, fast):
+    """One lane of :func:`_dual_lanes`, one sub-step: 1 if it is left to :func:`_dual_sub`."""
+    # _dual_sub's path with both channels driving and free
+    x = b[D_X * L + ln]
+    w = b[D_W * L + ln]
+    z = b[D_Z * L + ln]
+    xr = b[D_XR * L + ln]
+    g = b[D_G * L + ln]
+    kxg = b[D_KXG * L + ln]
+    wmax = b[D_WMAX * L + ln]
+    eps = b[D_EPS * L + ln]
+    xr1 = xr + _clip(b[D_XC * L + ln] - xr, b[D_RATE * L + ln])
+    wr1 = _clip(kxg * (xr1 - x + eps), wmax)
+    wr2 = _clip(kxg * (xr1 - x - eps), wmax)
+    m = b[D_KB5 * L + ln] * (wr1 + wr2) + z
+    d = b[D_KD * L + ln] * (wr1 - wr2)
+    if fast:
+        f = b[D_FE * L + ln]
+        ws = b[D_WS * L + ln]
+        # (selects of a loaded value against a computed one: LLVM would turn a select of
+        # two loads into a load from a selected address, a gather, and not vectorise)
+        band = (w < ws) & (w > -ws)
+        tc = b[D_TC * L + ln]
+        tle = b[D_T0 * L + ln] + (tc if w >= ws else (-tc if w <= -ws else 0.0))
+        hb = b[D_HBB * L + ln] if band else 0.0
+        c0 = w * (b[D_C1 * L + ln] - hb) - b[D_HJ * L + ln] * tle
+        w1 = (c0 + b[D_KA2 * L + ln] * m) * (b[D_DDB * L + ln] if band else b[D_DD * L + ln] + 0.0)
+        klf = b[D_KLF * L + ln]
+    else:
+        f = b[D_FE * L + ln] + b[D_KS * L + ln] * x
+        tle, hb = _torque_lane(w, f * g, b[D_CA * L + ln], b[D_CB * L + ln], b[D_WS * L + ln],
+                               b[D_HJWS * L + ln])
+        c0 = w * (b[D_C1 * L + ln] - hb) - b[D_HJ * L + ln] * tle
+        dv = 1.0 / (b[D_IDD * L + ln] + hb)
+        w1 = (c0 + b[D_KA2 * L + ln] * m) * (b[D_DD * L + ln] if hb == 0.0 else dv)
+        klf = b[D_KL * L + ln] * f
+    ic = m - b[D_KPW * L + ln] * w1
+    i1 = ic + d
+    i2 = ic - d
+    r1 = b[D_R1 * L + ln]
+    r2 = b[D_R2 * L + ln]
+    kt = b[D_KT * L + ln]
+    imax = b[D_IMAX * L + ln]
+    lim = ((b[D_BOTH * L + ln] == 0.0) | (abs(i1) > imax) | (abs(i2) > imax)
+           | (abs(r1 * i1 + kt * w1) > b[D_U1 * L + ln]) | (abs(r2 * i2 + kt * w1) > b[D_U2 * L + ln]))
+    z1 = z + b[D_HKI * L + ln] * (0.5 * (wr1 + wr2) - w1)
+    wm = 0.5 * (w + w1)
+    ui1 = i1 * (r1 * i1 + kt * wm)
+    ui2 = i2 * (r2 * i2 + kt * wm)
+    v = g * wm - klf
+    e1 = b[D_E1 * L + ln]
+    e2 = b[D_E2 * L + ln]
+    q1 = b[D_Q1 * L + ln]
+    q2 = b[D_Q2 * L + ln]
+    e_mech = b[D_EMECH * L + ln]
+    ffs = b[D_FF * L + ln]
+    e_out = b[D_EOUT * L + ln]
+    f_sum = b[D_FSUM * L + ln]
+    b[D_X * L + ln] = x if lim else x + h * v
+    b[D_W * L + ln] = w if lim else w1
+    b[D_Z * L + ln] = z if lim else z1
+    b[D_XR * L + ln] = xr if lim else xr1
+    b[D_E1 * L + ln] = e1 if lim else e1 + (ui1 if ui1 > 0.0 else 0.0)
+    b[D_E2 * L + ln] = e2 if lim else e2 + (ui2 if ui2 > 0.0 else 0.0)
+    b[D_Q1 * L + ln] = q1 if lim else q1 + i1 * i1
+    b[D_Q2 * L + ln] = q2 if lim else q2 + i2 * i2
+    b[D_EMECH * L + ln] = e_mech if lim else e_mech + kt * (i1 + i2) * wm
+    b[D_FF * L + ln] = ffs if lim else ffs + kt * (i1 - i2)
+    b[D_EOUT * L + ln] = e_out if lim else e_out + f * v
+    b[D_FSUM * L + ln] = f_sum if lim else f_sum + f
+    b[D_LIM * L + ln] = 1.0 if lim else 0.0
+    return 1 if lim else 0
 
 
 @njit(cache=True, error_model="numpy")
-def _dual_lanes(params, work, state, k_spring, h, nsub, j0, nl, b):
+def _dual_lanes(params, work, state, k_spring, h, nsub, j0, nl, b, first):
     """Dual-channel drives ``j0 .. j0 + nl − 1`` (``nl ≤ L``) over the frame's sub-steps, one
     lane each: the lane path is both channels driving, neither limited (else
-    :func:`_dual_sub`)."""
+    :func:`_dual_sub`); buffer ``b`` as :func:`_drive_lanes`."""
+    fast = True
     for ln in range(L):
         j = j0 + ln if ln < nl else j0
-        (xc, fe, ks, rate, kxg, wmax, g, ca, cb, hj, ka, kpw, bw, c1, ic3, imax, hki, r1, r2,
-         kt, kl, u1, u2, a1, a2, eps, ke, qeq, ws, hjws, _h, dd, kd) = _dual_consts(
-            params, work, state, k_spring, h, j)
+        key2 = 2.0 * state[S_A1, j] + state[S_A2, j]
+        if first or b[D_KEY * L + ln] != work[W_TA, j] or b[D_KEY2 * L + ln] != key2:
+            # the constants of the shaft and channels (T_amb or the channels driving changed)
+            (xc, fe, ks, rate, kxg, wmax, g, ca, cb, hj, ka, kpw, bw, c1, ic3, imax, hki, r1, r2,
+             kt, kl, u1, u2, a1, a2, eps, ke, qeq, ws, hjws, _h, dd, kd) = _dual_consts(
+                params, work, state, k_spring, h, j)
+            b[D_KEY * L + ln] = work[W_TA, j]
+            b[D_KEY2 * L + ln] = key2
+            b[D_KS * L + ln] = ks
+            b[D_RATE * L + ln] = rate
+            b[D_KXG * L + ln] = kxg
+            b[D_WMAX * L + ln] = wmax
+            b[D_G * L + ln] = g
+            b[D_CA * L + ln] = ca
+            b[D_CB * L + ln] = cb
+            b[D_HJ * L + ln] = hj
+            b[D_KA2 * L + ln] = 2.0 * ka
+            b[D_KPW * L + ln] = kpw
+            b[D_KB5 * L + ln] = kpw * bw * 0.5
+            b[D_KD * L + ln] = kd
+            b[D_DD * L + ln] = dd
+            b[D_IDD * L + ln] = 1.0 / dd
+            b[D_C1 * L + ln] = c1
+            b[D_IMAX * L + ln] = imax
+            b[D_HKI * L + ln] = hki
+            b[D_KT * L + ln] = kt
+            b[D_KL * L + ln] = kl
+            b[D_U1 * L + ln] = u1
+            b[D_U2 * L + ln] = u2
+            b[D_EPS * L + ln] = eps
+            b[D_WS * L + ln] = ws
+            b[D_HJWS * L + ln] = hjws
+            b[D_BOTH * L + ln] = 1.0 if (a1 and a2) else 0.0
         b[D_X * L + ln] = work[W_X, j]
         b[D_W * L + ln] = work[W_W, j]
         b[D_Z * L + ln] = work[W_Z, j]
         b[D_XR * L + ln] = work[W_XR, j]
         for c in range(D_E1, D_LIM + 1):
             b[c * L + ln] = 0.0
-        b[D_XC * L + ln] = xc
+        fe = work[W_FE, j]
+        b[D_XC * L + ln] = work[W_XC, j]
         b[D_FE * L + ln] = fe
-        b[D_KS * L + ln] = ks
-        b[D_RATE * L + ln] = rate
-        b[D_KXG * L + ln] = kxg
-        b[D_WMAX * L + ln] = wmax
-        b[D_G * L + ln] = g
-        b[D_CA * L + ln] = ca
-        b[D_CB * L + ln] = cb
-        b[D_HJ * L + ln] = hj
-        b[D_KA2 * L + ln] = 2.0 * ka
-        b[D_KPW * L + ln] = kpw
-        b[D_KB5 * L + ln] = kpw * bw * 0.5
-        b[D_KD * L + ln] = kd
-        b[D_DD * L + ln] = dd
-        b[D_IDD * L + ln] = 1.0 / dd
-        b[D_C1 * L + ln] = c1
-        b[D_IMAX * L + ln] = imax
-        b[D_HKI * L + ln] = hki
-        b[D_R1 * L + ln] = r1
-        b[D_R2 * L + ln] = r2
-        b[D_KT * L + ln] = kt
-        b[D_KL * L + ln] = kl
-        b[D_U1 * L + ln] = u1
-        b[D_U2 * L + ln] = u2
-        b[D_EPS * L + ln] = eps
-        b[D_WS * L + ln] = ws
-        b[D_HJWS * L + ln] = hjws
-        b[D_BOTH * L + ln] = 1.0 if (a1 and a2) else 0.0
+        b[D_R1 * L + ln] = work[W_RT, j]
+        b[D_R2 * L + ln] = work[W_RT2, j]
+        fast = fast and b[D_KS * L + ln] == 0.0 and fe != 0.0
+    if fast:
+        for ln in range(L):
+            tc, t0, hbb = _torque_consts(b[D_FE * L + ln], b[D_G * L + ln], b[D_CA * L + ln],
+                                         b[D_CB * L + ln], b[D_HJWS * L + ln])
+            b[D_TC * L + ln] = tc
+            b[D_T0 * L + ln] = t0
+            b[D_HBB * L + ln] = hbb
+            b[D_DDB * L + ln] = b[D_DD * L + ln] if hbb == 0.0 else 1.0 / (b[D_IDD * L + ln] + hbb)
+            fast = fast and t0 != 0.0
+            b[D_KLF * L + ln] = b[D_KL * L + ln] * b[D_FE * L + ln]
     for _ in range(nsub):
         nlim = 0
-        for ln in range(L):
-            # _dual_sub's path with both channels driving and free
-            x = b[D_X * L + ln]
-            w = b[D_W * L + ln]
-            z = b[D_Z * L + ln]
-            xr = b[D_XR * L + ln]
-            g = b[D_G * L + ln]
-            kxg = b[D_KXG * L + ln]
-            wmax = b[D_WMAX * L + ln]
-            eps = b[D_EPS * L + ln]
-            xr1 = xr + _clip(b[D_XC * L + ln] - xr, b[D_RATE * L + ln])
-            wr1 = _clip(kxg * (xr1 - x + eps), wmax)
-            wr2 = _clip(kxg * (xr1 - x - eps), wmax)
-            f = b[D_FE * L + ln] + b[D_KS * L + ln] * x
-            tle, hb = _torque_lane(w, f * g, b[D_CA * L + ln], b[D_CB * L + ln], b[D_WS * L + ln],
-                                   b[D_HJWS * L + ln])
-            c0 = w * (b[D_C1 * L + ln] - hb) - b[D_HJ * L + ln] * tle
-            m = b[D_KB5 * L + ln] * (wr1 + wr2) + z
-            d = b[D_KD * L + ln] * (wr1 - wr2)
-            dv = 1.0 / (b[D_IDD * L + ln] + hb)
-            w1 = (c0 + b[D_KA2 * L + ln] * m) * (b[D_DD * L + ln] if hb == 0.0 else dv)
-            ic = m - b[D_KPW * L + ln] * w1
-            i1 = ic + d
-            i2 = ic - d
-            r1 = b[D_R1 * L + ln]
-            r2 = b[D_R2 * L + ln]
-            kt = b[D_KT * L + ln]
-            imax = b[D_IMAX * L + ln]
-            lim = ((b[D_BOTH * L + ln] == 0.0) | (abs(i1) > imax) | (abs(i2) > imax)
-                   | (abs(r1 * i1 + kt * w1) > b[D_U1 * L + ln]) | (abs(r2 * i2 + kt * w1) > b[D_U2 * L + ln]))
-            nlim += 1 if lim else 0
-            z1 = z + b[D_HKI * L + ln] * (0.5 * (wr1 + wr2) - w1)
-            wm = 0.5 * (w + w1)
-            ui1 = i1 * (r1 * i1 + kt * wm)
-            ui2 = i2 * (r2 * i2 + kt * wm)
-            v = g * wm - b[D_KL * L + ln] * f
-            e1 = b[D_E1 * L + ln]
-            e2 = b[D_E2 * L + ln]
-            q1 = b[D_Q1 * L + ln]
-            q2 = b[D_Q2 * L + ln]
-            e_mech = b[D_EMECH * L + ln]
-            ffs = b[D_FF * L + ln]
-            e_out = b[D_EOUT * L + ln]
-            f_sum = b[D_FSUM * L + ln]
-            b[D_X * L + ln] = x if lim else x + h * v
-            b[D_W * L + ln] = w if lim else w1
-            b[D_Z * L + ln] = z if lim else z1
-            b[D_XR * L + ln] = xr if lim else xr1
-            b[D_E1 * L + ln] = e1 if lim else e1 + (ui1 if ui1 > 0.0 else 0.0)
-            b[D_E2 * L + ln] = e2 if lim else e2 + (ui2 if ui2 > 0.0 else 0.0)
-            b[D_Q1 * L + ln] = q1 if lim else q1 + i1 * i1
-            b[D_Q2 * L + ln] = q2 if lim else q2 + i2 * i2
-            b[D_EMECH * L + ln] = e_mech if lim else e_mech + kt * (i1 + i2) * wm
-            b[D_FF * L + ln] = ffs if lim else ffs + kt * (i1 - i2)
-            b[D_EOUT * L + ln] = e_out if lim else e_out + f * v
-            b[D_FSUM * L + ln] = f_sum if lim else f_sum + f
-            b[D_LIM * L + ln] = 1.0 if lim else 0.0
+        if fast:
+            for ln in range(L):
+                nlim += _dual_lane(b, ln, h, True)
+        else:
+            for ln in range(L):
+                nlim += _dual_lane(b, ln, h, False)
         if nlim:
             for ln in range(nl):
                 if b[D_LIM * L + ln] != 0.0:
@@ -906,9 +1003,9 @@ def _dual_lanes(params, work, state, k_spring, h, nsub, j0, nl, b):
                         s[8], s[9], s[10], s[11])
     for ln in range(nl):
         _dual_store(work, j0 + ln, (b[D_X * L + ln], b[D_W * L + ln], b[D_Z * L + ln], b[D_XR * L + ln],
-                                   b[D_E1 * L + ln], b[D_E2 * L + ln], b[D_Q1 * L + ln], b[D_Q2 * L + ln],
-                                   b[D_EOUT * L + ln], b[D_FSUM * L + ln], b[D_EMECH * L + ln],
-                                   b[D_FF * L + ln]))
+                                    b[D_E1 * L + ln], b[D_E2 * L + ln], b[D_Q1 * L + ln], b[D_Q2 * L + ln],
+                                    b[D_EOUT * L + ln], b[D_FSUM * L + ln], b[D_EMECH * L + ln],
+                                    b[D_FF * L + ln]))
 
 
 @njit(cache=True)
@@ -955,7 +1052,9 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
         if params[P_NCH, j] == 2.0:
             jd = j
     isub = 1.0 / nsub
-    lane = np.empty(NLANE if n > n_sha else 0)  # the drive groups' lane buffer
+    # the drive groups' lane buffers (one per group, kept over the frames of this call)
+    g1 = (jd - n_sha + L - 1) // L
+    lane = np.empty((g1 * NB1 + (n - jd + L - 1) // L * NB2) * L)
     for k in range(m):
         for j in range(n):
             if not math.isfinite(x_cmd[k, j]):
@@ -1232,9 +1331,11 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
         # drives: L at a time, one SIMD lane each (see _drive_lanes), the dual-channel ones
         # in their own groups
         for j in range(n_sha, jd, L):
-            _drive_lanes(params, work, k_spring, h, nsub, j, min(L, jd - j), lane)
+            o = (j - n_sha) // L * NB1 * L
+            _drive_lanes(params, work, k_spring, h, nsub, j, min(L, jd - j), lane[o:o + NB1 * L], k == 0)
         for j in range(jd, n, L):
-            _dual_lanes(params, work, state, k_spring, h, nsub, j, min(L, n - j), lane)
+            o = (g1 * NB1 + (j - jd) // L * NB2) * L
+            _dual_lanes(params, work, state, k_spring, h, nsub, j, min(L, n - j), lane[o:o + NB2 * L], k == 0)
         # frame end: energies, thermal (exact exponential over the frame), outputs
         for j in range(n):
             u = int(order[j])
