@@ -4,7 +4,7 @@ One function, :func:`run`, advances ``n`` actuators (any mix of technologies, se
 actuator by its ``P_TECH`` parameter) over ``m`` frames of length ``dt`` with ``nsub`` equal
 sub-steps ``h = dt/nsub`` each, and writes frame outputs into a preallocated array. The
 co-simulation calls it with ``m = 1`` every JSBSim frame; replay and validation call it once
-for a whole series. Nothing here allocates.
+for a whole series. Nothing here allocates but the drive groups' lane buffer, once per call.
 
 Discretisation (per sub-step ``h``; loads and ambient temperature are held over a frame,
 a spring load ``k x`` is re-evaluated every sub-step):
@@ -1029,8 +1029,8 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
     read and outputs written in user order) and the spring stiffness (``R_SPRING``).
     Independent actuators are interleaved so that they overlap in the CPU pipeline instead
     of each waiting on its own serial chain: for the SHA the sub-steps are the outer loop
-    and the actuators the inner one; the EMA/EHA go two or three at a time through all
-    the sub-steps of a frame with their state in registers.
+    and the actuators the inner one; the EMA/EHA go ``L`` at a time through all the
+    sub-steps of a frame, one SIMD lane each (:func:`_drive_lanes`, :func:`_dual_lanes`).
 
     Returns 0, or ``code + 4 k`` (code 1 x_cmd, 2 load, 3 T_amb) for the first
     non-finite input in frame ``k`` (nothing is advanced then).
