@@ -3,14 +3,19 @@
 from __future__ import annotations
 
 import warnings
+import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
 from numba import njit
 
+import hingeline.cosim as cosim
 from hingeline.cosim import _read_nodes, fly
-from hingeline.fdm import load_fdm
-from hingeline.props import node_table, set_double
+from hingeline.fdm import late_throw_reason, load_fdm, quiet_stdout
+from hingeline.logs import read_log
+from hingeline.paths import resolve_script
+from hingeline.props import exec_runner, node_table, set_double
+from hingeline.sweep import grid, run_sweep
 
 
 def _nodes(fdm, names):
@@ -46,14 +51,111 @@ def test_binding_fallback_when_asked(monkeypatch):
     assert node_table({"a": _nodes(fdm, ["velocities/mach"])}) is None
 
 
-@pytest.mark.parametrize("arch", ["ideal", "eha"])
-def test_a_flight_is_bit_identical_through_either_path(arch, monkeypatch):
-    """Real JSBSim doublets: compiled property I/O and the binding give the same log."""
+def test_run_through_the_pointer_is_the_bindings_run():
+    """Two FDMs of the same script, one run by ``fdm.run()``, one by ``FGFDMExec::Run``
+    called through the verified pointer: the same state frame after frame."""
+    a, _ = load_fdm("doublet")
+    b, _ = load_fdm("doublet")
+    with quiet_stdout():
+        a.run(), b.run()  # the trim (first frame) through the binding
+    r = exec_runner(b)
+    if r is None:
+        pytest.skip("compiled FGFDMExec::Run not verified for this JSBSim build (binding used)")
+    assert r.first_run() == (a.run(), True)
+    names = ["position/h-sl-ft", "velocities/mach", "attitude/theta-rad", "velocities/q-rad_sec"]
+    for _ in range(300):
+        assert r.first_run()[0] == a.run()
+        assert [b[n] for n in names] == [a[n] for n in names]
+    assert b.get_sim_time() == a.get_sim_time() > 3.0
+
+
+def test_no_compiled_run_when_asked(monkeypatch):
+    fdm, _ = load_fdm("doublet")
+    monkeypatch.setenv("HINGELINE_PROPERTY_BINDING", "1")
+    assert exec_runner(fdm) is None
+
+
+def _batches(monkeypatch):
+    """Count the compiled multi-frame calls of the flights that follow."""
+    n = [0]
+    for name in ("_batch_plant", "_batch_ideal"):
+        f0 = getattr(cosim, name)
+
+        def counted(*a, f0=f0):
+            n[0] += 1
+            return f0(*a)
+
+        monkeypatch.setattr(cosim, name, counted)
+    return n
+
+
+@pytest.mark.parametrize("arch,rate", [("ideal", None), ("eha", None), ("sha", 10.0), ("ema", None)])
+def test_a_flight_is_bit_identical_through_either_path(arch, rate, monkeypatch):
+    """Real JSBSim doublets: the compiled loop (JSBSim's Run, property I/O, plant and log row
+    in one call for many frames) and the binding, a frame at a time, give the same log."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        a = fly("doublet", arch)
+        batches = _batches(monkeypatch)
+        a = fly("doublet", arch, log_rate_hz=rate, chunk_rows=97)  # chunks fill mid-batch
+        used = batches[0]
         monkeypatch.setenv("HINGELINE_PROPERTY_BINDING", "1")
-        b = fly("doublet", arch)
-    assert a.ok and b.ok and len(a.log) > 1000
+        b = fly("doublet", arch, log_rate_hz=rate)
+    if exec_runner(load_fdm("doublet")[0]) is not None:
+        assert used >= a.summary.frames // 10  # it flew in batches (at most 10 frames each)
+    assert batches[0] == used  # the binding flight flew frame by frame
+    assert a.ok and b.ok and len(a.log) > (100 if rate else 1000)
     np.testing.assert_array_equal(a.log.to_numpy(), b.log.to_numpy())
     assert a.summary.shaft_energy_J == b.summary.shaft_energy_J
+    assert a.summary.frames == b.summary.frames
+
+
+def test_a_sweep_is_bit_identical_to_binding_flights(tmp_path, monkeypatch):
+    """Worker processes fly the compiled loop: each log equals a serial binding flight's."""
+    tree = ET.parse(resolve_script("doublet"))
+    tree.getroot().find("run").set("end", "3")
+    script = tmp_path / "doublet-3s.xml"
+    tree.write(script)
+    pts = grid(alt_m=[3000.0], mach=[0.6, 0.8])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        run_sweep(pts, scripts=[str(script)], architectures=["ideal", "eha"], out_dir=tmp_path / "s",
+                  jobs=2, keep_logs=True, progress=False)
+        monkeypatch.setenv("HINGELINE_PROPERTY_BINDING", "1")
+        ref = {fly(str(script), a, alt_m=p["alt_m"], mach=p["mach"]).log.to_numpy().tobytes()
+               for p in pts for a in ("ideal", "eha")}
+    got = [read_log(p).to_numpy().tobytes() for p in (tmp_path / "s" / "logs").glob("*/log.parquet")]
+    assert len(got) == 4 and len(ref) == 4
+    assert set(got) == ref
+
+
+def test_trims_after_the_first_frame_keep_the_binding(tmp_path):
+    """A trim requested after the first frame could throw inside ``FGFDMExec::Run``: such a
+    script flies on the binding, and its failing trim ends the flight as trim-failed."""
+    fdm, path = load_fdm("doublet")
+    with quiet_stdout():
+        fdm.run()
+    pm = fdm.get_property_manager()
+    assert late_throw_reason(path, pm) is None  # the doublet trims at the first frame
+    tree = ET.parse(path)
+    trim = next(e for e in tree.getroot().iter("event") if e.get("name") == "trim")
+    trim.find("condition").text = " simulation/sim-time-sec ge 0.3 "
+    late = tmp_path / "late-trim.xml"
+    tree.write(late)
+    assert "procedure" in late_throw_reason(late, pm)
+    trim.find("condition").text = " simulation/sim-time-sec ge 0.0 "
+    ET.SubElement(trim, "delay").text = "0.2"
+    tree.write(late)
+    assert "procedure" in late_throw_reason(late, pm)
+    trim.remove(trim.find("delay"))
+    ET.SubElement(trim, "set", {"name": "hingeline/no-such-property", "value": "1"})
+    tree.write(late)
+    assert "does not exist" in late_throw_reason(late, pm)
+    # an illegal trim mode at 0.3 s: JSBSim throws from Run(), a Python exception on the binding
+    trim.remove(trim.findall("set")[-1])
+    trim.find("condition").text = " simulation/sim-time-sec ge 0.3 "
+    trim.find("set").set("value", "99")
+    tree.write(late)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        f = fly(str(late), "eha", on_failure="return")
+    assert f.status == "trim-failed" and "t = 0.3" in f.message

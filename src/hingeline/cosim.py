@@ -61,11 +61,11 @@ from .actuators.kernel import (
 from .config import architecture, coefficients_of, failures_of
 from .errors import FlightError, HingelineError
 from .failures import Schedule, check_failures
-from .fdm import load_fdm, quiet_stdout, script_end_time
+from .fdm import late_throw_reason, load_fdm, quiet_stdout, script_end_time
 from .linkage import deflection_rad_jit, rod_load_N_jit, rod_position_m, rod_position_m_jit
 from .logs import ChunkedLogWriter
 from .paths import script_aircraft
-from .props import get_double, node_table, set_double
+from .props import exec_runner, get_double, node_table, run_exec, set_double
 from .records import (
     SOURCE_FIELDS,
     SOURCE_MAIN,
@@ -383,6 +383,104 @@ def _frame_ideal_io(fns, p_in, p_pos, dt, t, t_bay, cst, wrk, row, pb):
     return _frame_ideal(dt, t, t_bay, cst, wrk, row, pb)
 
 
+# -- many frames in one compiled call --------------------------------------------------
+# Batch state shared with Python (int64 ``ctl``, float64 ``fst``): the frame counter, the
+# rows in the log writer's buffer, the plant's return code; the simulated time of the last
+# logged or checked frame, that of the last progress-bar update.
+_K_FRAMES, _K_ROWS, _K_RC = 0, 1, 2
+_F_T, _F_BAR = 0, 1
+# Why a batch returned: the next frame is run and read and needs Python before its plant
+# step (a check, a failure due); a frame is done and Python must finish it (log chunk full,
+# progress bar due); the script ended; the plant failed (rc ≠ 0).
+_B_PYTHON, _B_FINISH, _B_END, _B_RC = 0, 1, 2, 3
+
+
+@njit(cache=True, inline="always")
+def _batch_next(runner, fns, p_st, p_time, wrk, ctl, fst, log_every, stop_frame):
+    """``FGFDMExec::Run()``, then the frame counter and, on logged or checked frames, the
+    time and flight state read (as the Python loop does). Returns −1 to go on with this
+    frame's plant step, else why the batch stops (:data:`_B_END`, :data:`_B_PYTHON`)."""
+    if not run_exec(runner[0], runner[1]):
+        return _B_END
+    frames = ctl[_K_FRAMES] + 1
+    ctl[_K_FRAMES] = frames
+    check = frames % CHECK_EVERY_FRAMES == 0
+    if frames % log_every == 0 or check:
+        fst[_F_T] = get_double(fns[0], p_time[0])
+        _read_nodes(fns, p_st, wrk, _W_ST)
+    if check or frames >= stop_frame:
+        return _B_PYTHON
+    return -1
+
+
+@njit(cache=True, inline="always")
+def _batch_row(ctl, log_every, logbuf, scratch):
+    """The row this frame's kernel fills: the log writer's next one when it is logged."""
+    if ctl[_K_FRAMES] % log_every == 0:
+        return logbuf[ctl[_K_ROWS]]
+    return scratch
+
+
+@njit(cache=True, inline="always")
+def _batch_done(ctl, fst, log_every, logbuf, bar):
+    """Commit a logged row; −1 to go on, :data:`_B_FINISH` when Python must finish the frame
+    (the chunk is full: Python flushes it; the progress bar is due)."""
+    if ctl[_K_FRAMES] % log_every == 0:
+        ctl[_K_ROWS] += 1
+        if ctl[_K_ROWS] == logbuf.shape[0]:
+            return _B_FINISH
+    if bar and fst[_F_T] - fst[_F_BAR] >= PROGRESS_EVERY_S:
+        return _B_FINISH
+    return -1
+
+
+@njit(cache=True)
+def _batch_plant(runner, fns, p_in, p_st, p_pos, p_time, dt, t_bay, cst, wrk, ctx, n_sha, nsub, buf,
+                 logbuf, scratch, ctl, fst, log_every, stop_frame, bar, run_first):
+    """Frames with the plant engaged, one compiled call: (``FGFDMExec::Run()`` and the reads
+    unless ``run_first`` is false: this frame was run and read before) the plant frame
+    (:func:`_frame_plant_io`), the log row straight into the writer's buffer ``logbuf``,
+    and on, until Python must act. Returns why (``_B_*``)."""
+    if run_first:
+        why = _batch_next(runner, fns, p_st, p_time, wrk, ctl, fst, log_every, stop_frame)
+        if why >= 0:
+            return why
+    while True:
+        row = _batch_row(ctl, log_every, logbuf, scratch)
+        rc = _frame_plant_io(fns, p_in, p_pos, dt, fst[_F_T], t_bay, cst, wrk, row, ctx, n_sha, nsub, buf)
+        if rc != 0:
+            ctl[_K_RC] = rc
+            return _B_RC
+        why = _batch_done(ctl, fst, log_every, logbuf, bar)
+        if why >= 0:
+            return why
+        why = _batch_next(runner, fns, p_st, p_time, wrk, ctl, fst, log_every, stop_frame)
+        if why >= 0:
+            return why
+
+
+@njit(cache=True)
+def _batch_ideal(runner, fns, p_in, p_st, p_pos, p_time, dt, t_bay, cst, wrk, pb,
+                 logbuf, scratch, ctl, fst, log_every, stop_frame, bar, run_first):
+    """:func:`_batch_plant` on JSBSim's built-in actuators (:func:`_frame_ideal_io`)."""
+    if run_first:
+        why = _batch_next(runner, fns, p_st, p_time, wrk, ctl, fst, log_every, stop_frame)
+        if why >= 0:
+            return why
+    while True:
+        row = _batch_row(ctl, log_every, logbuf, scratch)
+        rc = _frame_ideal_io(fns, p_in, p_pos, dt, fst[_F_T], t_bay, cst, wrk, row, pb)
+        if rc != 0:
+            ctl[_K_RC] = rc
+            return _B_RC
+        why = _batch_done(ctl, fst, log_every, logbuf, bar)
+        if why >= 0:
+            return why
+        why = _batch_next(runner, fns, p_st, p_time, wrk, ctl, fst, log_every, stop_frame)
+        if why >= 0:
+            return why
+
+
 class _Failure(Exception):
     def __init__(self, status, message):
         super().__init__(message)
@@ -395,6 +493,7 @@ class _Properties:
 
     def __init__(self, fdm, path: Path, root=None):
         pm = fdm.get_property_manager()
+        self.path = path
 
         def node(name):
             n = pm.get_node(name, False)
@@ -417,11 +516,12 @@ class _Properties:
         self.states = [n.get_double_value for n in self.state]
         self.positions = [n.get_double_value for n in pos]
         self.set_positions = [n.set_double_value for n in pos]
-        self.time = node("simulation/sim-time-sec").get_double_value
+        clock = node("simulation/sim-time-sec")
+        self.time = clock.get_double_value
         # The same nodes for the compiled kernels (None where that is not verified: then
         # the bound calls above do the I/O).
-        self.table = node_table({"inputs": cmd + hm, "state": self.state, "positions": pos},
-                                writable="positions")
+        self.table = node_table({"inputs": cmd + hm, "state": self.state, "positions": pos,
+                                 "time": [clock]}, writable="positions")
 
     def state_si(self, name: str) -> float:
         """One flight-state column now, in SI."""
@@ -558,19 +658,38 @@ def _fly_frames(fdm, io: _Properties, plant, arm, dt, log_every, writer, bay, cs
         except jsbsim.TrimFailureError:
             raise _Failure("trim-failed", f"JSBSim could not trim at the initial conditions "
                            f"(h = {io.state_si('alt_m'):.0f} m, Mach {io.state_si('mach'):.2f})") from None
+        # Many frames per compiled call (JSBSim's Run() called from it, hingeline.props)
+        # where verified and where Run() cannot throw after this first frame
+        # (fdm.late_throw_reason); else one compiled call per frame, fdm.run() between.
+        runner = None
+        if tab is not None and keep is None and late_throw_reason(io.path, fdm.get_property_manager()) is None:
+            runner = exec_runner(fdm)
+        if runner is not None:
+            p_time = tab.groups["time"]
+            rptr = np.array([runner.fn, runner.exe], dtype=np.intp)
+            ctl = np.zeros(3, dtype=np.int64)
+            fst = np.zeros(2)
+        ready = False  # a batch ran this frame and read its time and state
         while running:
-            frames += 1
-            logged = frames % log_every == 0
-            check = frames % CHECK_EVERY_FRAMES == 0
-            if logged or check:
-                t = t_get()  # only the log rows and the checks need the time
-                if tab is not None:
-                    _read_nodes(fns, p_st, wrk, _W_ST)
-                    if check:
-                        sv = st_view.tolist()
-                else:
-                    sv = [g() for g in st_get]
-                    pack(st_fmt, wrk, st_off, *sv)
+            if ready:
+                ready = False
+                logged = frames % log_every == 0
+                check = frames % CHECK_EVERY_FRAMES == 0
+                if check:
+                    sv = st_view.tolist()
+            else:
+                frames += 1
+                logged = frames % log_every == 0
+                check = frames % CHECK_EVERY_FRAMES == 0
+                if logged or check:
+                    t = t_get()  # only the log rows and the checks need the time
+                    if tab is not None:
+                        _read_nodes(fns, p_st, wrk, _W_ST)
+                        if check:
+                            sv = st_view.tolist()
+                    else:
+                        sv = [g() for g in st_get]
+                        pack(st_fmt, wrk, st_off, *sv)
             if check:
                 departed_s = _check_state(sv, fac, env, t, departed_s)
                 # Exact for the input held since the last update (600 s lag, 0.1 s holds).
@@ -595,6 +714,35 @@ def _fly_frames(fdm, io: _Properties, plant, arm, dt, log_every, writer, bay, cs
             if frames >= fail_frame:  # a failure is due (or the supply sources run)
                 sched.frame(frames, t_get(), engaged)
                 fail_frame, live = sched.next_frame, sched.live
+            if runner is not None and runner.verified and not live and (engaged or plant is None):
+                # this frame and the next ones in one compiled call, until Python must act
+                ctl[_K_FRAMES], ctl[_K_ROWS], fst[_F_T], fst[_F_BAR] = frames, writer.n, t, last_bar_t
+                run_first = False
+                while True:
+                    if engaged:
+                        why = _batch_plant(rptr, fns, p_in, p_st, p_pos, p_time, dt_k, bay_K, cst, wrk, ctx,
+                                           n_sha, nsub, buf, writer.buf, scratch, ctl, fst, log_every,
+                                           fail_frame, bar is not None, run_first)
+                    else:
+                        why = _batch_ideal(rptr, fns, p_in, p_st, p_pos, p_time, dt, bay_K, cst, wrk,
+                                           pb_ideal, writer.buf, scratch, ctl, fst, log_every, fail_frame,
+                                           bar is not None, run_first)
+                    frames, writer.n, t = int(ctl[_K_FRAMES]), int(ctl[_K_ROWS]), float(fst[_F_T])
+                    if why != _B_FINISH:
+                        break
+                    if writer.n == writer.chunk_rows:
+                        writer.flush()
+                    if bar is not None and t - last_bar_t >= PROGRESS_EVERY_S:
+                        bar.update(min(t, t_end) - bar.n)
+                        last_bar_t = fst[_F_BAR] = t
+                    ctl[_K_ROWS] = writer.n
+                    run_first = True
+                if why == _B_RC:
+                    raise _Failure("diverged", f"hinge moments, commands or plant power became NaN or "
+                                   f"infinite at t = {t:.2f} s (diverged)")
+                running = why != _B_END
+                ready = why == _B_PYTHON
+                continue
             row = writer.row() if logged and keep is None else scratch
             if tab is not None:
                 if engaged:
@@ -627,9 +775,17 @@ def _fly_frames(fdm, io: _Properties, plant, arm, dt, log_every, writer, bay, cs
             if bar is not None and t - last_bar_t >= PROGRESS_EVERY_S:
                 bar.update(min(t, t_end) - bar.n)  # never past the total (tqdm warns, ETA < 0)
                 last_bar_t = t
-            running = run()
+            if runner is not None and not runner.verified:
+                running, ok = runner.first_run()  # through the pointer once, checked
+                if not ok:
+                    runner = None
+            else:
+                running = run()
     except (_Failure, FlightEnded) as f:
         run_.status, run_.message = f.status, f.message
+    except jsbsim.TrimFailureError as e:  # a trim the script requests later (binding path)
+        run_.status = "trim-failed"
+        run_.message = f"JSBSim could not trim at t = {t_get():.2f} s ({str(e).strip() or 'trim failed'})"
     except HingelineError as e:  # an FMU that failed in flight (FmuError names it)
         if fmus is None:
             raise
@@ -874,7 +1030,8 @@ def _compiled_in_stamp() -> str:
 
 def _drop_stale_frame_caches() -> None:
     stamp = _compiled_in_stamp()
-    kernels = (_post, _frame_plant, _frame_ideal, _read_nodes, _frame_plant_io, _frame_ideal_io)
+    kernels = (_post, _frame_plant, _frame_ideal, _read_nodes, _frame_plant_io, _frame_ideal_io,
+               _batch_plant, _batch_ideal)
     try:
         marker = Path(_frame_plant._cache._cache_path) / _CACHE_MARKER
         if marker.is_file() and marker.read_text() == stamp:

@@ -107,3 +107,58 @@ def load_fdm(script, root=None, alt_m=None, mach=None, properties: Mapping | Non
     if not ok:
         raise HingelineError(f"script: initial conditions of {path.name} failed")
     return fdm, path
+
+
+#: Script properties whose setting runs a JSBSim procedure that throws when it fails
+#: (``simulation/do_simple_trim``: ``TrimFailureException``; the linearisation likewise).
+_PROCEDURE_PREFIX = "simulation/do_"
+_FIRST_FRAME_OPS = ("ge", ">=", "gt", ">")
+
+
+def _fires_on_first_frame(event) -> bool:
+    """An event that fires once, at the first frame (``sim-time-sec ge x``, ``x <= 0``; no
+    delay, no ramp, not continuous)."""
+    cond = event.find("condition")
+    if cond is None or len(cond) or event.get("continuous") == "true":
+        return False
+    delay = event.find("delay")
+    if delay is not None and float(delay.text or 0) > 0:
+        return False
+    actions = [s.get("action", "").lower() for s in event.findall("set")]
+    if any("ramp" in a or "exp" in a for a in actions):  # JSBSim's own matching
+        return False
+    tokens = (cond.text or "").split()
+    try:
+        return (len(tokens) == 3 and tokens[0] == "simulation/sim-time-sec"
+                and tokens[1] in _FIRST_FRAME_OPS and float(tokens[2]) <= 0.0)
+    except ValueError:
+        return False
+
+
+def late_throw_reason(path: Path, pm) -> str | None:
+    """Why ``FGFDMExec::Run()`` of this script may throw after its first frame, or ``None``.
+
+    JSBSim throws from ``Run()`` when a trim (or linearisation) an event requests fails,
+    and when an event sets or tests a property that does not exist (late binding). A C++
+    exception cannot cross compiled (numba) frames, so the co-simulation calls ``Run()``
+    from compiled code only when this is ``None``: every ``simulation/do_*`` event fires at
+    the first frame (which runs through the binding) and every property the events set or
+    test exists once that frame has run (``pm``: the property manager).
+    """
+    try:
+        events = ET.parse(path).getroot().iter("event")
+        for ev in events:
+            sets = [s.get("name", "").strip() for s in ev.findall("set")]
+            if any(s.startswith(_PROCEDURE_PREFIX) for s in sets) and not _fires_on_first_frame(ev):
+                return f"event {ev.get('name')!r} runs a JSBSim procedure after the first frame"
+            if any(ev.iter("function")):
+                return f"event {ev.get('name')!r} sets a function's value"
+            tested = []
+            for c in [*ev.iter("condition"), *ev.iter("test")]:
+                tested += [w.lstrip("-") for w in (c.text or "").split() if "/" in w]
+            for name in sets + tested:
+                if not pm.hasNode(name):
+                    return f"event {ev.get('name')!r}: property {name} does not exist yet"
+    except (ET.ParseError, ValueError, OSError) as e:
+        return f"script not readable ({e.__class__.__name__})"
+    return None

@@ -218,7 +218,7 @@ class ChunkedLogWriter:
             from concurrent.futures import ThreadPoolExecutor
 
             self._pool = ThreadPoolExecutor(1, thread_name_prefix="hingeline-log")
-            self._spare = np.zeros_like(self.buf)
+            self._spare = np.zeros(self.buf.shape)  # calloc: pages mapped as rows fill (zeros_like writes all)
         self._pending = self._pool.submit(self._write, block, index)
         self._n_parts += 1
 

@@ -15,6 +15,28 @@ version, the object size of that build, and at start-up every node read both way
 agree, and a write through the pointer must be seen by the binding. Anything else (another
 JSBSim version, missing symbols, ``HINGELINE_PROPERTY_BINDING=1`` in the environment) gives
 ``None`` from :func:`node_table`, and the caller uses the binding as before.
+
+``bool JSBSim::FGFDMExec::Run()`` is called the same way (:func:`run_exec`, :func:`exec_runner`),
+so that the co-simulation flies many frames in one compiled call. The C++ object is the
+binding's ``thisptr`` (offset 24 in its 40-byte ``FGFDMExec`` object, equal to the base
+class's ``baseptr`` at 16), used only when its first word is the address of the exported
+``FGFDMExec`` vtable + 16 and, after the first call through it, the binding's simulated
+time has advanced by exactly ``dt``. The GIL stays held, so JSBSim's messages reach the
+binding's Python logger (stdout) as before. Hazards, and the rule against them:
+
+* a C++ exception cannot unwind through numba's frames: thrown inside ``Run()`` it would
+  abort the process. ``Run()`` throws when a trim a script event requests fails
+  (``simulation/do_simple_trim``: ``TrimFailureException``), when an event sets or tests a
+  property that does not exist, when an event's function fails, and on aircraft-definition
+  errors found at run time (a late-bound property that never appears, a non-0/1 input of a
+  logic function). The co-simulation therefore calls ``Run()`` through the pointer only
+  after the first frame (run by the binding: it carries the scripts' trims) and only for
+  scripts whose ``simulation/do_*`` events all fire at that first frame and whose event
+  properties all exist then (:func:`hingeline.fdm.late_throw_reason`); other scripts fly on
+  the binding, frame by frame. An aircraft whose definition throws only later in flight is
+  not detected: fly it with ``HINGELINE_PROPERTY_BINDING=1`` to get JSBSim's message;
+* Ctrl-C: Python handles a signal only between bytecodes, so a compiled call must return
+  often; the co-simulation's calls return at every state check (10 frames).
 """
 
 from __future__ import annotations
@@ -24,7 +46,7 @@ import os
 
 import numpy as np
 from llvmlite import ir
-from numba import types
+from numba import njit, types
 from numba.extending import intrinsic
 
 #: JSBSim versions whose binding layout was checked (FGPropertyNode: PyObject header,
@@ -134,3 +156,88 @@ def node_table(groups: dict[str, list], writable: str | None = None) -> NodeTabl
             keep.append(n)
         out[name] = np.array(ptrs, dtype=np.intp)
     return NodeTable(np.array(addr, dtype=np.intp), out, keep)
+
+
+# -- FGFDMExec::Run from compiled code ---------------------------------------------------
+#: The binding's FGFDMExec object: PyObject header, FGJSBBase.baseptr, FGFDMExec.thisptr
+#: (the same C++ object: single inheritance), the property cache.
+_EXEC_BASE_OFFSET = 16
+_EXEC_PTR_OFFSET = 24
+_EXEC_BASICSIZE = 40
+_RUN = "_ZN6JSBSim9FGFDMExec3RunEv"      # bool JSBSim::FGFDMExec::Run()
+_VTABLE = "_ZTVN6JSBSim9FGFDMExecE"       # vtable for JSBSim::FGFDMExec
+#: Itanium C++ ABI: an object's vtable pointer points past the offset-to-top and RTTI words.
+_VPTR_SKIP = 16
+
+
+@intrinsic
+def run_exec(typingctx, fn, exe):
+    """``((bool (*)(void *)) fn)(exe)``: one JSBSim frame, ``FGFDMExec::Run()`` (true while
+    the script runs). The GIL stays held: JSBSim's messages go to the binding's Python logger."""
+    sig = types.boolean(types.intp, types.intp)
+
+    def codegen(context, builder, signature, args):
+        vp = ir.IntType(8).as_pointer()
+        fnty = ir.FunctionType(ir.IntType(8), [vp])
+        f = builder.inttoptr(args[0], fnty.as_pointer())
+        r = builder.call(f, [builder.inttoptr(args[1], vp)])
+        return builder.icmp_unsigned("!=", r, ir.Constant(ir.IntType(8), 0))
+
+    return sig, codegen
+
+
+@njit(cache=True)
+def _run_once(fn, exe):
+    return run_exec(fn, exe)
+
+
+class ExecRunner:
+    """``FGFDMExec::Run`` for compiled code: the function address ``fn`` and the C++ object
+    ``exe`` of one binding FGFDMExec (kept alive here). :meth:`first_run` must succeed
+    before either is used in a loop."""
+
+    def __init__(self, fdm, fn: int, exe: int):
+        self.fn = fn
+        self.exe = exe
+        self._fdm = fdm
+        self.verified = False
+
+    def first_run(self) -> tuple[bool, bool]:
+        """Run one frame through the pointer: ``(running, verified)``; verified when the
+        binding's simulated time advanced by exactly its ``dt`` (else use the binding)."""
+        fdm = self._fdm
+        t0, dt = fdm.get_sim_time(), fdm.get_delta_t()
+        running = bool(_run_once(self.fn, self.exe))
+        self.verified = fdm.get_sim_time() == t0 + dt
+        return running, self.verified
+
+
+def exec_runner(fdm) -> ExecRunner | None:
+    """An :class:`ExecRunner` for the binding's ``fdm``, or ``None`` where calling its
+    ``Run()`` from compiled code is not verified (then call ``fdm.run()``): a known JSBSim
+    version and object size, the exported symbols found, and the C++ object's vtable
+    pointer that of ``FGFDMExec``. ``HINGELINE_PROPERTY_BINDING=1`` gives ``None`` too."""
+    if os.environ.get("HINGELINE_PROPERTY_BINDING") == "1":
+        return None
+    import jsbsim
+
+    if getattr(jsbsim, "__version__", None) not in VERIFIED_VERSIONS:
+        return None
+    if type(fdm).__basicsize__ != _EXEC_BASICSIZE:
+        return None
+    path = getattr(getattr(jsbsim, "_jsbsim", None), "__file__", None)
+    if path is None:
+        return None
+    try:
+        so = ctypes.CDLL(path)
+        fn = ctypes.cast(getattr(so, _RUN), ctypes.c_void_p).value
+        vtable = ctypes.cast(getattr(so, _VTABLE), ctypes.c_void_p).value
+    except (OSError, AttributeError):
+        return None
+    word = ctypes.c_void_p.from_address
+    exe = word(id(fdm) + _EXEC_PTR_OFFSET).value
+    if not (fn and vtable and exe) or word(id(fdm) + _EXEC_BASE_OFFSET).value != exe:
+        return None
+    if word(exe).value != vtable + _VPTR_SKIP:
+        return None
+    return ExecRunner(fdm, fn, exe)
