@@ -13,6 +13,7 @@ from hingeline.cosim import fly, log_columns
 from hingeline.errors import HingelineError
 from hingeline.records import STATE, STATE_COLUMNS, Envelope
 from hingeline.surfaces import SURFACE_IDS, surfaces
+from hingeline.units import RANKINE_TO_K
 
 FAC = [f for _, _, f in STATE_COLUMNS]
 R_AIR = 287.05287  # J/(kg K), ISA
@@ -203,3 +204,52 @@ def test_frame_kernel_caches_follow_the_files_compiled_into_them(tmp_path):
     assert marker.read_text() == stamp == cosim._compiled_in_stamp()
     marker.write_text("an older kernel.py")
     assert imported() == stamp and marker.read_text() == stamp
+
+
+def test_the_compiled_check_is_the_python_one():
+    """The batch loop's compiled check and bay update (:func:`cosim._batch_check`) against
+    :func:`cosim._check_state` and :class:`BayTemperature`: the same pass/fail, departure
+    clock, envelope and bay temperature, over a departure, a recovery, ground contact, NaN."""
+    from hingeline.thermal import BayTemperature
+
+    cst = np.zeros(cosim._C_NEU + cosim.N_SURF)
+    cst[cosim._C_FAC:cosim._C_FAC + len(FAC)] = FAC
+    a = cosim.DEPARTURE_ALPHA_RAD
+    seq = [(0.1, _state(alt_m=1000.0, mach=0.5, qbar_Pa=2e4, nz_g=1.0, T_atm_K=280.0)),
+           (0.2, _state(alt_m=3000.0, mach=0.9, qbar_Pa=5e4, nz_g=-0.0, alpha_rad=a + 0.1, T_atm_K=250.0)),
+           (1.0, _state(alt_m=2000.0, mach=0.7, qbar_Pa=3e4, nz_g=6.0, alpha_rad=a + 0.1, T_atm_K=260.0)),
+           (1.5, _state(alt_m=2500.0, mach=0.8, qbar_Pa=3e4, nz_g=0.0, T_atm_K=255.0)),
+           (1.7, _state(alt_m=2500.0, mach=1.2, p_rad_s=-8.0, T_atm_K=230.0)),
+           (3.8, _state(alt_m=2400.0, mach=1.1, p_rad_s=-8.0, T_atm_K=230.0)),   # departed > hold
+           (4.0, _state(alt_agl_m=cosim.GROUND_AGL_M - 0.1)),                  # on the ground
+           (4.1, _state(mach=math.nan))]
+    env, bay, dep, bay_t = cosim._Envelope(), BayTemperature(300.0), None, 0.0
+    wrk = np.zeros(cosim._N_WRK)
+    fst = np.zeros(cosim._N_FST)
+    fst[cosim._F_BAY], fst[cosim._F_TAU], fst[cosim._F_REC] = 300.0, bay.tau_s, bay.recovery_factor
+    fst[cosim._F_DEP] = math.nan
+    env.to_array(fst[cosim._F_ENV:])
+    outcomes = []
+    for t, sv in seq:
+        wrk[cosim._W_ST:cosim._W_ST + len(sv)] = sv
+        fst[cosim._F_T] = t
+        before = fst.copy()
+        ok = cosim._batch_check(cst, wrk, fst)
+        try:
+            dep = cosim._check_state(sv, FAC, env, t, dep)
+            bay.step(t - bay_t, sv[STATE["T_atm_K"]] * RANKINE_TO_K, sv[STATE["mach"]])
+            bay_t = t
+        except cosim._Failure as e:
+            outcomes.append(e.status)
+            assert not ok
+            np.testing.assert_array_equal(fst, before)  # a failed check changes nothing
+            continue
+        outcomes.append("ok")
+        assert ok
+        assert (None if math.isnan(fst[cosim._F_DEP]) else fst[cosim._F_DEP]) == dep
+        assert fst[cosim._F_BAY] == bay.T_K and fst[cosim._F_BAY_T] == bay_t
+        got = cosim._Envelope()
+        got.from_array(fst[cosim._F_ENV:])
+        assert got.record() == env.record()
+        assert [math.copysign(1, v) for v in got.lo.values()] == [math.copysign(1, v) for v in env.lo.values()]
+    assert outcomes == ["ok"] * 5 + ["diverged", "crashed", "diverged"]

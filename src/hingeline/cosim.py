@@ -82,6 +82,7 @@ from .records import (
 from .sources import MANOEUVRE_WINDOW_S, SIZING_SCRIPT, EmergencySystems, FlightEnded, SupplySources
 from .surfaces import SURFACE_IDS, surfaces
 from .technologies import FMU
+from .thermal import bay_step_K
 from .units import FT_TO_M, RANKINE_TO_K
 
 __all__ = ["STATE_COLUMNS", "SUPPLY_FIELDS", "SURFACE_FIELDS", "Flight", "fly", "load_fdm",
@@ -383,23 +384,81 @@ def _frame_ideal_io(fns, p_in, p_pos, dt, t, t_bay, cst, wrk, row, pb):
     return _frame_ideal(dt, t, t_bay, cst, wrk, row, pb)
 
 
+_ALT, _MACH, _QBAR, _T_ATM, _NZ = (STATE[k] for k in ("alt_m", "mach", "qbar_Pa", "T_atm_K", "nz_g"))
+_ALPHA, _P, _Q, _AGL = (STATE[k] for k in ("alpha_rad", "p_rad_s", "q_rad_s", "alt_agl_m"))
+
+
 # -- many frames in one compiled call --------------------------------------------------
-# Batch state shared with Python (int64 ``ctl``, float64 ``fst``): the frame counter, the
-# rows in the log writer's buffer, the plant's return code; the simulated time of the last
-# logged or checked frame, that of the last progress-bar update.
+# Batch state shared with Python (int64 ``ctl``): the frame counter, the rows in the log
+# writer's buffer, the plant's return code.
 _K_FRAMES, _K_ROWS, _K_RC = 0, 1, 2
-_F_T, _F_BAR = 0, 1
+# Float state (``fst``): the simulated time of the last logged or checked frame, that of the
+# last progress-bar update, the bay temperature, the time it was updated, the start of the
+# current departure (NaN: none), the bay's lag and recovery factor, then the envelope
+# (lowest and highest altitude and Mach, highest dynamic pressure, lowest and highest nz).
+_F_T, _F_BAR, _F_BAY, _F_BAY_T, _F_DEP, _F_TAU, _F_REC = range(7)
+_F_ENV = 7
+_N_FST = _F_ENV + 7
 # Why a batch returned: the next frame is run and read and needs Python before its plant
-# step (a check, a failure due); a frame is done and Python must finish it (log chunk full,
-# progress bar due); the script ended; the plant failed (rc ≠ 0).
+# step (a failure due, a check that fails: Python raises with the message, or the batch's
+# frame limit); a frame is done and Python must finish it (log chunk full, progress bar due);
+# the script ended; the plant failed (rc ≠ 0).
 _B_PYTHON, _B_FINISH, _B_END, _B_RC = 0, 1, 2, 3
+#: Frames per compiled call at most: Python handles Ctrl-C only between calls (≈ 15 ms).
+BATCH_MAX_FRAMES = 1000
 
 
 @njit(cache=True, inline="always")
-def _batch_next(runner, fns, p_st, p_time, wrk, ctl, fst, log_every, stop_frame):
+def _batch_check(cst, wrk, fst):
+    """:func:`_check_state` and the bay update of a checked frame, compiled. Returns False,
+    changing nothing, when the check fails (Python then repeats it and raises)."""
+    t = fst[_F_T]
+    for j in range(N_STATE):
+        if not np.isfinite(wrk[_W_ST + j]):
+            return False
+    st = wrk[_W_ST:_W_ST + N_STATE]
+    dep = fst[_F_DEP]
+    out = (abs(st[_ALPHA]) > DEPARTURE_ALPHA_RAD or abs(st[_P]) > DEPARTURE_P_RAD_S
+           or abs(st[_Q]) > DEPARTURE_Q_RAD_S)
+    if out:
+        if np.isnan(dep):
+            dep = t
+        if t - dep > DEPARTURE_HOLD_S:
+            return False
+    if st[_AGL] * cst[_C_FAC + _AGL] < GROUND_AGL_M:
+        return False
+    # the envelope as _Envelope.update (min/max keep the old value on ties, as Python's)
+    e = fst[_F_ENV:]
+    alt = st[_ALT] * cst[_C_FAC + _ALT]
+    mach = st[_MACH]
+    qbar = st[_QBAR] * cst[_C_FAC + _QBAR]
+    nz = st[_NZ]
+    if alt < e[0]:
+        e[0] = alt
+    if alt > e[1]:
+        e[1] = alt
+    if mach < e[2]:
+        e[2] = mach
+    if mach > e[3]:
+        e[3] = mach
+    if qbar > e[4]:
+        e[4] = qbar
+    if nz < e[5]:
+        e[5] = nz
+    if nz > e[6]:
+        e[6] = nz
+    fst[_F_DEP] = dep if out else np.nan
+    fst[_F_BAY] = bay_step_K(fst[_F_BAY], t - fst[_F_BAY_T], st[_T_ATM] * RANKINE_TO_K, mach,
+                             fst[_F_TAU], fst[_F_REC])
+    fst[_F_BAY_T] = t
+    return True
+
+
+@njit(cache=True, inline="always")
+def _batch_next(runner, fns, p_st, p_time, cst, wrk, ctl, fst, log_every, stop_frame):
     """``FGFDMExec::Run()``, then the frame counter and, on logged or checked frames, the
-    time and flight state read (as the Python loop does). Returns −1 to go on with this
-    frame's plant step, else why the batch stops (:data:`_B_END`, :data:`_B_PYTHON`)."""
+    time and flight state read (as the Python loop does), and the check. Returns −1 to go on
+    with this frame's plant step, else why the batch stops (:data:`_B_END`, :data:`_B_PYTHON`)."""
     if not run_exec(runner[0], runner[1]):
         return _B_END
     frames = ctl[_K_FRAMES] + 1
@@ -408,7 +467,9 @@ def _batch_next(runner, fns, p_st, p_time, wrk, ctl, fst, log_every, stop_frame)
     if frames % log_every == 0 or check:
         fst[_F_T] = get_double(fns[0], p_time[0])
         _read_nodes(fns, p_st, wrk, _W_ST)
-    if check or frames >= stop_frame:
+    if frames >= stop_frame:
+        return _B_PYTHON
+    if check and not _batch_check(cst, wrk, fst):
         return _B_PYTHON
     return -1
 
@@ -435,48 +496,49 @@ def _batch_done(ctl, fst, log_every, logbuf, bar):
 
 
 @njit(cache=True)
-def _batch_plant(runner, fns, p_in, p_st, p_pos, p_time, dt, t_bay, cst, wrk, ctx, n_sha, nsub, buf,
+def _batch_plant(runner, fns, p_in, p_st, p_pos, p_time, dt, cst, wrk, ctx, n_sha, nsub, buf,
                  logbuf, scratch, ctl, fst, log_every, stop_frame, bar, run_first):
     """Frames with the plant engaged, one compiled call: (``FGFDMExec::Run()`` and the reads
     unless ``run_first`` is false: this frame was run and read before) the plant frame
     (:func:`_frame_plant_io`), the log row straight into the writer's buffer ``logbuf``,
     and on, until Python must act. Returns why (``_B_*``)."""
     if run_first:
-        why = _batch_next(runner, fns, p_st, p_time, wrk, ctl, fst, log_every, stop_frame)
+        why = _batch_next(runner, fns, p_st, p_time, cst, wrk, ctl, fst, log_every, stop_frame)
         if why >= 0:
             return why
     while True:
         row = _batch_row(ctl, log_every, logbuf, scratch)
-        rc = _frame_plant_io(fns, p_in, p_pos, dt, fst[_F_T], t_bay, cst, wrk, row, ctx, n_sha, nsub, buf)
+        rc = _frame_plant_io(fns, p_in, p_pos, dt, fst[_F_T], fst[_F_BAY], cst, wrk, row, ctx, n_sha, nsub,
+                              buf)
         if rc != 0:
             ctl[_K_RC] = rc
             return _B_RC
         why = _batch_done(ctl, fst, log_every, logbuf, bar)
         if why >= 0:
             return why
-        why = _batch_next(runner, fns, p_st, p_time, wrk, ctl, fst, log_every, stop_frame)
+        why = _batch_next(runner, fns, p_st, p_time, cst, wrk, ctl, fst, log_every, stop_frame)
         if why >= 0:
             return why
 
 
 @njit(cache=True)
-def _batch_ideal(runner, fns, p_in, p_st, p_pos, p_time, dt, t_bay, cst, wrk, pb,
+def _batch_ideal(runner, fns, p_in, p_st, p_pos, p_time, dt, cst, wrk, pb,
                  logbuf, scratch, ctl, fst, log_every, stop_frame, bar, run_first):
     """:func:`_batch_plant` on JSBSim's built-in actuators (:func:`_frame_ideal_io`)."""
     if run_first:
-        why = _batch_next(runner, fns, p_st, p_time, wrk, ctl, fst, log_every, stop_frame)
+        why = _batch_next(runner, fns, p_st, p_time, cst, wrk, ctl, fst, log_every, stop_frame)
         if why >= 0:
             return why
     while True:
         row = _batch_row(ctl, log_every, logbuf, scratch)
-        rc = _frame_ideal_io(fns, p_in, p_pos, dt, fst[_F_T], t_bay, cst, wrk, row, pb)
+        rc = _frame_ideal_io(fns, p_in, p_pos, dt, fst[_F_T], fst[_F_BAY], cst, wrk, row, pb)
         if rc != 0:
             ctl[_K_RC] = rc
             return _B_RC
         why = _batch_done(ctl, fst, log_every, logbuf, bar)
         if why >= 0:
             return why
-        why = _batch_next(runner, fns, p_st, p_time, wrk, ctl, fst, log_every, stop_frame)
+        why = _batch_next(runner, fns, p_st, p_time, cst, wrk, ctl, fst, log_every, stop_frame)
         if why >= 0:
             return why
 
@@ -557,6 +619,15 @@ class _Envelope:
         lo["nz_g"] = min(lo["nz_g"], nz_g)
         hi["nz_g"] = max(hi["nz_g"], nz_g)
 
+    def to_array(self, a) -> None:
+        """Into ``a``: the layout the compiled check keeps (``_F_ENV`` on)."""
+        lo, hi = self.lo, self.hi
+        a[:] = (lo["alt_m"], hi["alt_m"], lo["mach"], hi["mach"], hi["qbar_Pa"], lo["nz_g"], hi["nz_g"])
+
+    def from_array(self, a) -> None:
+        lo, hi = self.lo, self.hi
+        lo["alt_m"], hi["alt_m"], lo["mach"], hi["mach"], hi["qbar_Pa"], lo["nz_g"], hi["nz_g"] = a.tolist()
+
     def record(self) -> Envelope:
         def fin(v):
             return float(v) if math.isfinite(v) else None
@@ -566,8 +637,6 @@ class _Envelope:
                         fin(hi["qbar_Pa"]), fin(lo["nz_g"]), fin(hi["nz_g"]))
 
 
-_ALT, _MACH, _QBAR, _T_ATM, _NZ = (STATE[k] for k in ("alt_m", "mach", "qbar_Pa", "T_atm_K", "nz_g"))
-_ALPHA, _P, _Q, _AGL = (STATE[k] for k in ("alpha_rad", "p_rad_s", "q_rad_s", "alt_agl_m"))
 
 
 def _check_state(sv, fac, env: _Envelope, t: float, departed_s):
@@ -668,7 +737,8 @@ def _fly_frames(fdm, io: _Properties, plant, arm, dt, log_every, writer, bay, cs
             p_time = tab.groups["time"]
             rptr = np.array([runner.fn, runner.exe], dtype=np.intp)
             ctl = np.zeros(3, dtype=np.int64)
-            fst = np.zeros(2)
+            fst = np.zeros(_N_FST)
+            fst[_F_TAU], fst[_F_REC] = bay.tau_s, bay.recovery_factor
         ready = False  # a batch ran this frame and read its time and state
         while running:
             if ready:
@@ -716,16 +786,21 @@ def _fly_frames(fdm, io: _Properties, plant, arm, dt, log_every, writer, bay, cs
                 fail_frame, live = sched.next_frame, sched.live
             if runner is not None and runner.verified and not live and (engaged or plant is None):
                 # this frame and the next ones in one compiled call, until Python must act
-                ctl[_K_FRAMES], ctl[_K_ROWS], fst[_F_T], fst[_F_BAR] = frames, writer.n, t, last_bar_t
+                # (checks and bay updates too; the Python state goes in and comes back out)
+                ctl[_K_FRAMES], ctl[_K_ROWS] = frames, writer.n
+                fst[_F_T], fst[_F_BAR], fst[_F_BAY], fst[_F_BAY_T] = t, last_bar_t, bay_K, bay_updated_s
+                fst[_F_DEP] = math.nan if departed_s is None else departed_s
+                env.to_array(fst[_F_ENV:])
                 run_first = False
                 while True:
+                    stop = min(fail_frame, frames + BATCH_MAX_FRAMES)
                     if engaged:
-                        why = _batch_plant(rptr, fns, p_in, p_st, p_pos, p_time, dt_k, bay_K, cst, wrk, ctx,
+                        why = _batch_plant(rptr, fns, p_in, p_st, p_pos, p_time, dt_k, cst, wrk, ctx,
                                            n_sha, nsub, buf, writer.buf, scratch, ctl, fst, log_every,
-                                           fail_frame, bar is not None, run_first)
+                                           stop, bar is not None, run_first)
                     else:
-                        why = _batch_ideal(rptr, fns, p_in, p_st, p_pos, p_time, dt, bay_K, cst, wrk,
-                                           pb_ideal, writer.buf, scratch, ctl, fst, log_every, fail_frame,
+                        why = _batch_ideal(rptr, fns, p_in, p_st, p_pos, p_time, dt, cst, wrk,
+                                           pb_ideal, writer.buf, scratch, ctl, fst, log_every, stop,
                                            bar is not None, run_first)
                     frames, writer.n, t = int(ctl[_K_FRAMES]), int(ctl[_K_ROWS]), float(fst[_F_T])
                     if why != _B_FINISH:
@@ -737,6 +812,10 @@ def _fly_frames(fdm, io: _Properties, plant, arm, dt, log_every, writer, bay, cs
                         last_bar_t = fst[_F_BAR] = t
                     ctl[_K_ROWS] = writer.n
                     run_first = True
+                bay_K = bay.T_K = float(fst[_F_BAY])
+                bay_updated_s = float(fst[_F_BAY_T])
+                departed_s = None if math.isnan(fst[_F_DEP]) else float(fst[_F_DEP])
+                env.from_array(fst[_F_ENV:])
                 if why == _B_RC:
                     raise _Failure("diverged", f"hinge moments, commands or plant power became NaN or "
                                    f"infinite at t = {t:.2f} s (diverged)")
@@ -1012,7 +1091,7 @@ def _summary(path, arch, run: _Run, dt, acc, envelope: Envelope, wall, failures=
 # function compiled into it changed: the frame kernels here inline the plant kernel and the
 # property intrinsics, so their cached code is dropped whenever one of those files changes
 # (else an edited kernel.py would fly with the old plant in a work tree that compiled it).
-_COMPILED_IN = ("actuators/kernel.py", "props.py", "linkage.py")
+_COMPILED_IN = ("actuators/kernel.py", "props.py", "linkage.py", "thermal.py")
 _CACHE_MARKER = "cosim.compiled-in.sha256"
 
 

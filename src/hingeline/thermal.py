@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from .errors import check_finite, check_nonnegative, check_positive
 
@@ -80,9 +81,16 @@ class BayTemperature:
 
     def step(self, dt_s: float, T_atm_K: float, mach: float) -> float:
         """Advance by ``dt_s`` with the input held; return the new bay temperature [K]."""
-        t_rec = recovery_temperature_K(T_atm_K, mach, self.recovery_factor)
-        self.T_K = t_rec + (self.T_K - t_rec) * math.exp(-dt_s / self.tau_s)
+        self.T_K = bay_step_K(self.T_K, dt_s, T_atm_K, mach, self.tau_s, self.recovery_factor)
         return self.T_K
+
+
+@njit(cache=True)
+def bay_step_K(T_K, dt_s, T_atm_K, mach, tau_s, recovery_factor):
+    """:meth:`BayTemperature.step` as a function, ``T_rec + (T − T_rec) e^{−Δt/τ}``: compiled,
+    so the co-simulation's compiled frame loop and the Python one compute the same bits."""
+    t_rec = T_atm_K * (1.0 + 0.2 * recovery_factor * mach * mach)  # recovery_temperature_K
+    return t_rec + (T_K - t_rec) * math.exp(-dt_s / tau_s)
 
 
 def body_conductance_W_K(volume_m3: float, film_W_m2K: float = BAY_FILM_W_M2K) -> float:

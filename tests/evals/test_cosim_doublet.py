@@ -128,6 +128,13 @@ def test_a_crash_stops_with_a_clear_message_and_keeps_the_log(tmp_path):
         f = fly(script, "eha", properties=dive, root=jsbsim_root(), on_failure="return")
         assert f.status == "crashed" and "ground" in f.message
         assert 1.0 < f.log["time_s"].iloc[-1] < 60.0
+        # the compiled frame loop's check stops it where the binding's loop does
+        with pytest.MonkeyPatch.context() as mp:
+            mp.setenv("HINGELINE_PROPERTY_BINDING", "1")
+            b = fly(script, "eha", properties=dive, root=jsbsim_root(), on_failure="return")
+        assert (b.status, b.message, b.summary.frames) == (f.status, f.message, f.summary.frames)
+        pd.testing.assert_frame_equal(b.log, f.log, check_exact=True)
+        assert b.summary.envelope == f.summary.envelope
         out = tmp_path / "out"
         with pytest.raises(FlightError, match="hit the ground"):
             fly(script, "eha", properties=dive, root=jsbsim_root(), out_dir=out)
