@@ -63,7 +63,7 @@ def bare(script: str, pointer: bool, external: float = 0.0) -> float:
 def flight(script: str, arch: str, rate: float | None) -> tuple[float, float, int]:
     """(total, inside the batch calls) main-thread CPU time [s] and the frames of a flight."""
     inside = [0.0]
-    originals = {n: getattr(cosim, n) for n in ("_batch_plant", "_batch_ideal")}
+    originals = {n: getattr(cosim, n) for n in ("_batch",)}
 
     def timed(f0):
         def call(*a):

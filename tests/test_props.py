@@ -78,7 +78,7 @@ def test_no_compiled_run_when_asked(monkeypatch):
 def _batches(monkeypatch):
     """Count the compiled multi-frame calls of the flights that follow."""
     n = [0]
-    for name in ("_batch_plant", "_batch_ideal"):
+    for name in ("_batch",):
         f0 = getattr(cosim, name)
 
         def counted(*a, f0=f0):

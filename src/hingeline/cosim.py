@@ -56,6 +56,7 @@ from .actuators.kernel import (
     O_TW2,
     O_V,
     O_X,
+    empty_context,
     step1,
 )
 from .config import architecture, coefficients_of, failures_of
@@ -496,11 +497,12 @@ def _batch_done(ctl, fst, log_every, logbuf, bar):
 
 
 @njit(cache=True)
-def _batch_plant(runner, fns, p_in, p_st, p_pos, p_time, dt, cst, wrk, ctx, n_sha, nsub, buf,
-                 logbuf, scratch, ctl, fst, log_every, stop_frame, bar, run_first):
-    """Frames with the plant engaged, one compiled call: (``FGFDMExec::Run()`` and the reads
-    unless ``run_first`` is false: this frame was run and read before) the plant frame
-    (:func:`_frame_plant_io`), the log row straight into the writer's buffer ``logbuf``,
+def _batch(runner, fns, p_in, p_st, p_pos, p_time, dt, cst, wrk, plant, ctx, n_sha, nsub, buf, pb,
+           logbuf, scratch, ctl, fst, log_every, stop_frame, bar, run_first):
+    """Frames in one compiled call: (``FGFDMExec::Run()``, the reads and the check, unless
+    ``run_first`` is false: this frame was run, read and checked before) the frame with the
+    plant (:func:`_frame_plant_io`; ``plant`` true) or on JSBSim's built-in actuators
+    (:func:`_frame_ideal_io`), the log row straight into the writer's buffer ``logbuf``,
     and on, until Python must act. Returns why (``_B_*``)."""
     if run_first:
         why = _batch_next(runner, fns, p_st, p_time, cst, wrk, ctl, fst, log_every, stop_frame)
@@ -508,30 +510,11 @@ def _batch_plant(runner, fns, p_in, p_st, p_pos, p_time, dt, cst, wrk, ctx, n_sh
             return why
     while True:
         row = _batch_row(ctl, log_every, logbuf, scratch)
-        rc = _frame_plant_io(fns, p_in, p_pos, dt, fst[_F_T], fst[_F_BAY], cst, wrk, row, ctx, n_sha, nsub,
-                              buf)
-        if rc != 0:
-            ctl[_K_RC] = rc
-            return _B_RC
-        why = _batch_done(ctl, fst, log_every, logbuf, bar)
-        if why >= 0:
-            return why
-        why = _batch_next(runner, fns, p_st, p_time, cst, wrk, ctl, fst, log_every, stop_frame)
-        if why >= 0:
-            return why
-
-
-@njit(cache=True)
-def _batch_ideal(runner, fns, p_in, p_st, p_pos, p_time, dt, cst, wrk, pb,
-                 logbuf, scratch, ctl, fst, log_every, stop_frame, bar, run_first):
-    """:func:`_batch_plant` on JSBSim's built-in actuators (:func:`_frame_ideal_io`)."""
-    if run_first:
-        why = _batch_next(runner, fns, p_st, p_time, cst, wrk, ctl, fst, log_every, stop_frame)
-        if why >= 0:
-            return why
-    while True:
-        row = _batch_row(ctl, log_every, logbuf, scratch)
-        rc = _frame_ideal_io(fns, p_in, p_pos, dt, fst[_F_T], fst[_F_BAY], cst, wrk, row, pb)
+        if plant:
+            rc = _frame_plant_io(fns, p_in, p_pos, dt, fst[_F_T], fst[_F_BAY], cst, wrk, row, ctx, n_sha,
+                                 nsub, buf)
+        else:
+            rc = _frame_ideal_io(fns, p_in, p_pos, dt, fst[_F_T], fst[_F_BAY], cst, wrk, row, pb)
         if rc != 0:
             ctl[_K_RC] = rc
             return _B_RC
@@ -739,6 +722,7 @@ def _fly_frames(fdm, io: _Properties, plant, arm, dt, log_every, writer, bay, cs
             ctl = np.zeros(3, dtype=np.int64)
             fst = np.zeros(_N_FST)
             fst[_F_TAU], fst[_F_REC] = bay.tau_s, bay.recovery_factor
+            no_plant = (empty_context(0), 0, 1, np.zeros((NO, 1, 0)))  # plant arguments, unused
         ready = False  # a batch ran this frame and read its time and state
         while running:
             if ready:
@@ -795,13 +779,13 @@ def _fly_frames(fdm, io: _Properties, plant, arm, dt, log_every, writer, bay, cs
                 while True:
                     stop = min(fail_frame, frames + BATCH_MAX_FRAMES)
                     if engaged:
-                        why = _batch_plant(rptr, fns, p_in, p_st, p_pos, p_time, dt_k, cst, wrk, ctx,
-                                           n_sha, nsub, buf, writer.buf, scratch, ctl, fst, log_every,
-                                           stop, bar is not None, run_first)
+                        why = _batch(rptr, fns, p_in, p_st, p_pos, p_time, dt_k, cst, wrk, True, ctx, n_sha,
+                                     nsub, buf, pb_ideal, writer.buf, scratch, ctl, fst, log_every, stop,
+                                     bar is not None, run_first)
                     else:
-                        why = _batch_ideal(rptr, fns, p_in, p_st, p_pos, p_time, dt, cst, wrk,
-                                           pb_ideal, writer.buf, scratch, ctl, fst, log_every, stop,
-                                           bar is not None, run_first)
+                        why = _batch(rptr, fns, p_in, p_st, p_pos, p_time, dt, cst, wrk, False, *no_plant,
+                                     pb_ideal, writer.buf, scratch, ctl, fst, log_every, stop,
+                                     bar is not None, run_first)
                     frames, writer.n, t = int(ctl[_K_FRAMES]), int(ctl[_K_ROWS]), float(fst[_F_T])
                     if why != _B_FINISH:
                         break
@@ -1027,8 +1011,6 @@ def _fmu_engage(fmus, plant, cst, wrk, dt, t0, x0, bay_K):
     """Engage a plant with FMU surfaces at the rod positions ``x0``: the built-in part
     reset (kernel arguments; an empty plant when FMUs fly every surface), the FMUs
     initialised on this frame's inputs, and the arrays :func:`_fmu_frame` reuses."""
-    from .actuators.kernel import empty_context
-
     fi = fmus.index
     nat = np.array([i for i in range(N_SURF) if i not in set(fi.tolist())], dtype=np.int64)
     if plant is not None:
@@ -1110,7 +1092,7 @@ def _compiled_in_stamp() -> str:
 def _drop_stale_frame_caches() -> None:
     stamp = _compiled_in_stamp()
     kernels = (_post, _frame_plant, _frame_ideal, _read_nodes, _frame_plant_io, _frame_ideal_io,
-               _batch_plant, _batch_ideal)
+               _batch)
     try:
         marker = Path(_frame_plant._cache._cache_path) / _CACHE_MARKER
         if marker.is_file() and marker.read_text() == stamp:
