@@ -400,6 +400,7 @@ _K_FRAMES, _K_ROWS, _K_RC = 0, 1, 2
 _F_T, _F_BAR, _F_BAY, _F_BAY_T, _F_DEP, _F_TAU, _F_REC = range(7)
 _F_ENV = 7
 _N_FST = _F_ENV + 7
+_ENV_HIGH = (False, True, False, True, True, False, True)  # which envelope entries are maxima
 # Why a batch returned: the next frame is run and read and needs Python before its plant
 # step (a failure due, a check that fails: Python raises with the message, or the batch's
 # frame limit); a frame is done and Python must finish it (log chunk full, progress bar due);
@@ -434,20 +435,11 @@ def _batch_check(cst, wrk, fst):
     mach = st[_MACH]
     qbar = st[_QBAR] * cst[_C_FAC + _QBAR]
     nz = st[_NZ]
-    if alt < e[0]:
-        e[0] = alt
-    if alt > e[1]:
-        e[1] = alt
-    if mach < e[2]:
-        e[2] = mach
-    if mach > e[3]:
-        e[3] = mach
-    if qbar > e[4]:
-        e[4] = qbar
-    if nz < e[5]:
-        e[5] = nz
-    if nz > e[6]:
-        e[6] = nz
+    vals = (alt, alt, mach, mach, qbar, nz, nz)
+    for k in range(7):
+        v = vals[k]
+        if (v > e[k]) if _ENV_HIGH[k] else (v < e[k]):
+            e[k] = v
     fst[_F_DEP] = dep if out else np.nan
     fst[_F_BAY] = bay_step_K(fst[_F_BAY], t - fst[_F_BAY_T], st[_T_ATM] * RANKINE_TO_K, mach,
                              fst[_F_TAU], fst[_F_REC])
