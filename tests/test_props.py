@@ -159,3 +159,25 @@ def test_trims_after_the_first_frame_keep_the_binding(tmp_path):
         warnings.simplefilter("ignore")
         f = fly(str(late), "eha", on_failure="return")
     assert f.status == "trim-failed" and "t = 0.3" in f.message
+
+
+def test_jsbsim_messages_print_the_same_from_the_compiled_loop(tmp_path, capfd, monkeypatch):
+    """A script event's notify after the first frame, printed by JSBSim through the
+    binding's logger while the compiled loop runs, reaches stdout as on the binding."""
+    tree = ET.parse(resolve_script("doublet"))
+    ev = ET.SubElement(tree.getroot().find("run"), "event", {"name": "halfway"})
+    ET.SubElement(ev, "condition").text = " simulation/sim-time-sec ge 0.5 "
+    ET.SubElement(ET.SubElement(ev, "notify"), "property").text = "velocities/mach"
+    script = tmp_path / "notify.xml"
+    tree.write(script)
+    out = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for binding in ("0", "1"):
+            monkeypatch.setenv("HINGELINE_PROPERTY_BINDING", binding)
+            assert fly(str(script), "eha").ok
+            out.append(capfd.readouterr().out)
+    # (the first FDM of a process may print JSBSim's banner before: not the loop's)
+    msg = [o[o.index("halfway"):] for o in out]
+    assert "velocities/mach = 0.8" in msg[0]
+    assert msg[0] == msg[1]
