@@ -216,8 +216,10 @@ def exec_runner(fdm) -> ExecRunner | None:
     """An :class:`ExecRunner` for the binding's ``fdm``, or ``None`` where calling its
     ``Run()`` from compiled code is not verified (then call ``fdm.run()``): a known JSBSim
     version and object size, the exported symbols found, and the C++ object's vtable
-    pointer that of ``FGFDMExec``. ``HINGELINE_PROPERTY_BINDING=1`` gives ``None`` too."""
-    if os.environ.get("HINGELINE_PROPERTY_BINDING") == "1":
+    pointer that of ``FGFDMExec``. ``HINGELINE_PROPERTY_BINDING=1`` gives ``None`` too, and
+    ``HINGELINE_COMPILED_RUN=0`` (``Run()`` through the binding, the property I/O still compiled:
+    the frame-by-frame loop, for comparison)."""
+    if os.environ.get("HINGELINE_PROPERTY_BINDING") == "1" or os.environ.get("HINGELINE_COMPILED_RUN") == "0":
         return None
     import jsbsim
 
