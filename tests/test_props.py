@@ -93,15 +93,17 @@ def _batches(monkeypatch):
 def test_a_flight_is_bit_identical_through_either_path(arch, rate, monkeypatch):
     """Real JSBSim doublets: the compiled loop (JSBSim's Run, property I/O, plant and log row
     in one call for many frames) and the binding, a frame at a time, give the same log."""
+    compiled = exec_runner(load_fdm("doublet")[0]) is not None
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         batches = _batches(monkeypatch)
-        a = fly("doublet", arch, log_rate_hz=rate, chunk_rows=97)  # chunks fill mid-batch
+        # chunks fill mid-batch; the progress bar moves mid-batch too (ema)
+        a = fly("doublet", arch, log_rate_hz=rate, chunk_rows=97, progress=arch == "ema")
         used = batches[0]
         monkeypatch.setenv("HINGELINE_PROPERTY_BINDING", "1")
         b = fly("doublet", arch, log_rate_hz=rate)
-    if exec_runner(load_fdm("doublet")[0]) is not None:
-        assert used >= a.summary.frames // 10  # it flew in batches (at most 10 frames each)
+    if compiled:  # it flew many frames per call (returning for the 97-row chunks)
+        assert 1 <= used < a.summary.frames // 50
     assert batches[0] == used  # the binding flight flew frame by frame
     assert a.ok and b.ok and len(a.log) > (100 if rate else 1000)
     np.testing.assert_array_equal(a.log.to_numpy(), b.log.to_numpy())
