@@ -5,7 +5,8 @@ The long script is the built-in mission with its legs from the climb-out on repe
 terminating, the tanks are refilled and the next loop climbs out from 1 km.
 Both scripts are flown closed loop with every frame logged (``hingeline run``) and their logs
 replayed through four designs (eha, ema, sha, eha option 2; ``hingeline replay``), each in
-its own process; prints the peak resident memory of each and the long/short ratios
+its own process; prints the peak resident memory of each (the replay also with its worker
+processes, summed PSS) and the long/short ratios
 (target: within 20 %). The last line is one JSON object. Usage:
 ``python benchmarks/long_mission.py [--arch eha] [--loops 4]``.
 """
@@ -20,7 +21,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 # The script's own folder is on sys.path when run as `python benchmarks/long_mission.py`.
-from replay_speed import measured
+from replay_speed import measured, tree_memory
 
 from hingeline.paths import jsbsim_root
 
@@ -98,19 +99,26 @@ def main() -> int:
             s = json.loads((run_dir / "summary.json").read_text())
             if s["status"] != "ok":
                 raise SystemExit(f"{label}: flight ended {s['status']}: {s['message']}")
-            rp = measured([*hl, "replay", str(run_dir), "--arch", "eha", "--arch", "ema", "--arch", "sha",
-                           "--arch", f"eha:{opt2}", "--out", str(tmp / f"replay-{len(res)}")])
+            replay = [*hl, "replay", str(run_dir), "--arch", "eha", "--arch", "ema", "--arch", "sha",
+                      "--arch", f"eha:{opt2}", "--out", str(tmp / f"replay-{len(res)}")]
+            rp = measured(replay)
+            # its worker processes together (summed PSS, one more run: the sampling costs CPU)
+            rp["tree_pss_MB"] = tree_memory(replay)["pss_MB"]
             res[label] = {"duration_s": s["duration_s"], "log_MB": (run_dir / "log.parquet").stat().st_size / 1e6,
                           "run": r, "replay": rp}
             print(f"{label:12s}: {s['duration_s']:7.0f} s flown; run {r['wall_s']:6.1f} s wall {r['cpu_s']:6.1f} s CPU "
                   f"peak {r['peak_MB']:5.0f} MB; four-design replay {rp['wall_s']:5.1f} s wall {rp['cpu_s']:5.1f} s CPU "
-                  f"peak {rp['peak_MB']:5.0f} MB; log {res[label]['log_MB']:.0f} MB", flush=True)
+                  f"peak {rp['peak_MB']:5.0f} MB (with its workers: PSS {rp['tree_pss_MB']:4.0f} MB); "
+                  f"log {res[label]['log_MB']:.0f} MB", flush=True)
     short, long_ = res["mission"], res[f"mission x{args.loops}"]
     ratio = {k: long_[k]["peak_MB"] / short[k]["peak_MB"] for k in ("run", "replay")}
+    ratio["replay_tree"] = long_["replay"]["tree_pss_MB"] / short["replay"]["tree_pss_MB"]
     print(f"long / short: {long_['duration_s'] / short['duration_s']:.2f}x the flight time; peak memory "
-          f"run {ratio['run']:.2f}x, replay {ratio['replay']:.2f}x (target <= 1.20x)")
+          f"run {ratio['run']:.2f}x, replay {ratio['replay']:.2f}x (with its workers {ratio['replay_tree']:.2f}x; "
+          "target <= 1.20x)")
     print(json.dumps({"loops": args.loops, "peak_ratio_run": round(ratio["run"], 3),
-                      "peak_ratio_replay": round(ratio["replay"], 3), "figures": res}))
+                      "peak_ratio_replay": round(ratio["replay"], 3),
+                      "peak_ratio_replay_tree": round(ratio["replay_tree"], 3), "figures": res}))
     return 0
 
 
