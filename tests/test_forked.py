@@ -19,20 +19,49 @@ def _python(code: str) -> subprocess.CompletedProcess:
                           timeout=120)
 
 
-def test_results_in_item_order_from_other_processes_and_meanwhile_in_the_parent():
+def test_results_in_item_order_from_other_processes():
     p = _python("""
         import os
         from hingeline.forked import run_forked
         parent = os.getpid()
-        seen = []
-        out = run_forked(lambda x: (x * x, os.getpid()), [3, 1, 2], meanwhile=lambda: seen.append(os.getpid()))
+        out = run_forked(lambda x: (x * x, os.getpid()), [3, 1, 2])
         assert [v for v, _ in out] == [9, 1, 4], out
         pids = {pid for _, pid in out}
         assert parent not in pids and len(pids) == 3, (parent, pids)
-        assert seen == [parent]
         print("ok")
     """)
     assert p.returncode == 0 and p.stdout.strip() == "ok", p.stderr
+
+
+def test_a_helper_prepares_at_once_in_another_process_and_finishes_with_what_it_is_sent(tmp_path):
+    p = _python(f"""
+        import os, time
+        from pathlib import Path
+        from hingeline.errors import HingelineError
+        from hingeline.forked import helper, run_forked
+        flag = Path({str(tmp_path / "prepared")!r})
+        def prepare():
+            flag.write_text(str(os.getpid()))
+            return 10
+        h = helper(prepare, lambda state, data: (state + data, os.getpid()))
+        for _ in range(500):  # prepared before it was sent anything
+            if flag.exists() and flag.read_text():
+                break
+            time.sleep(0.01)
+        assert run_forked(lambda x: x + 1, [1, 2]) == [2, 3]  # workers forked meanwhile
+        value, pid = h.result(5)
+        assert value == 15 and pid == int(flag.read_text()) != os.getpid(), (value, pid)
+        h.cancel()  # nothing left to end
+        bad = helper(lambda: None, lambda state, data: 1 / data)
+        try:
+            bad.result(0)
+        except ZeroDivisionError:
+            print("raised")
+        idle = helper(lambda: time.sleep(30), lambda state, data: data)
+        idle.cancel()
+        print("ok")
+    """)
+    assert p.returncode == 0 and p.stdout.split() == ["raised", "ok"], p.stderr
 
 
 def test_a_child_error_is_raised_in_the_parent_and_its_warnings_issued_once():

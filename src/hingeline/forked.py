@@ -5,6 +5,10 @@ numba kernels, a recording's metadata), where a spawned worker would pay the int
 the imports and the kernel cache loads again (≈ 1 s). Forking is safe only while this
 process runs no other Python thread (a lock held by one would stay held in the child), so
 :func:`can_fork` checks that; callers run serially otherwise.
+
+:func:`run_forked` runs calls side by side; :func:`helper` starts one piece of work now
+(e.g. importing matplotlib and laying out a figure, on a core this process leaves idle)
+and finishes it later with data sent to it.
 """
 
 from __future__ import annotations
@@ -12,6 +16,7 @@ from __future__ import annotations
 import os
 import pickle
 import signal
+import struct
 import sys
 import threading
 import warnings
@@ -33,52 +38,180 @@ def can_fork() -> bool:
     return sys.platform.startswith("linux") and hasattr(os, "fork") and threading.active_count() == 1
 
 
-def run_forked(fn: Callable, items: Sequence, meanwhile: Callable[[], None] | None = None) -> list:
+def run_forked(fn: Callable, items: Sequence) -> list:
     """``[fn(item) for item in items]``, each call in its own forked child, all at once.
 
-    ``meanwhile()`` runs in this process while the children work. Results come back
-    pickled through a pipe. An exception raised in a child is raised here (the first in
-    item order); the warnings a child's filters let through are issued here, each distinct
-    one once. A child that ends without a result (killed) is a :class:`HingelineError`.
-    On any exception here (e.g. Ctrl-C) the children still running are terminated.
+    Results come back pickled through a pipe. An exception raised in a child is raised
+    here (the first in item order); the warnings a child's filters let through are issued
+    here, each distinct one once. A child that ends without a result (killed) is a
+    :class:`HingelineError`. On any exception here (e.g. Ctrl-C) the children still
+    running are terminated.
     """
     kids: list[tuple[int, int]] = []
     try:
         for item in items:
             r, w = os.pipe()
             pid = os.fork()
-            if pid == 0:  # pragma: no cover - runs in the child (measured by its parent's tests)
+            if pid == 0:  # pragma: no cover - runs in the child (tested through its parent)
                 try:
                     os.close(r)
-                    for _, other in kids:
-                        os.close(other)
-                    _child(fn, item, w)
+                    _send(w, _outcome(fn, item))
                 finally:
                     os._exit(0)  # never back into the parent's code (no atexit, no buffered output)
             os.close(w)
             kids.append((pid, r))
-        if meanwhile is not None:
-            meanwhile()
         outcomes = []
         while kids:
-            pid, r = kids[0]
-            with os.fdopen(r, "rb") as f:
-                data = f.read()
-            kids.pop(0)
-            _, status = os.waitpid(pid, 0)
-            if not data:
-                how = (f"signal {signal.Signals(-os.waitstatus_to_exitcode(status)).name}"
-                       if os.WIFSIGNALED(status) else f"exit status {os.waitstatus_to_exitcode(status)}")
-                raise HingelineError(f"a worker process ended without its result ({how})")
-            outcomes.append(pickle.loads(data))
+            pid, r = kids.pop(0)
+            outcomes.append(_receive(r, pid))
     finally:
         for pid, r in kids:
+            _end(pid, r)
+    return _deliver(outcomes)
+
+
+class _Forked:
+    """:func:`helper` in a forked child."""
+
+    def __init__(self, prepare: Callable[[], object], finish: Callable):
+        to_r, self._to = os.pipe()
+        self._back, back_w = os.pipe()
+        self._pid = os.fork()
+        if self._pid == 0:  # pragma: no cover - runs in the child (tested through its parent)
             try:
-                os.kill(pid, signal.SIGTERM)
-            except ProcessLookupError:
-                pass
-            os.close(r)
-            os.waitpid(pid, 0)
+                os.close(self._to)
+                os.close(self._back)
+
+                def work(_):
+                    state = prepare()
+                    data = _read(to_r)  # (b"" when the parent ended without sending)
+                    return finish(state, pickle.loads(data)) if data else None
+
+                _send(back_w, _outcome(work, None))
+            finally:
+                os._exit(0)
+        os.close(to_r)
+        os.close(back_w)
+
+    def result(self, data):
+        pid, self._pid = self._pid, None
+        try:
+            _write(self._to, pickle.dumps(data, protocol=pickle.HIGHEST_PROTOCOL))
+        except BrokenPipeError:
+            pass  # the child ended: _receive says how
+        except BaseException:
+            os.close(self._to)
+            _end(pid, self._back)
+            raise
+        os.close(self._to)
+        return _deliver([_receive(self._back, pid)])[0]
+
+    def cancel(self) -> None:
+        if self._pid is not None:
+            pid, self._pid = self._pid, None
+            os.close(self._to)
+            _end(pid, self._back)
+
+
+class _Here:
+    """:func:`helper` in this process."""
+
+    def __init__(self, prepare: Callable[[], object], finish: Callable):
+        self._state, self._finish = prepare(), finish
+
+    def result(self, data):
+        return self._finish(self._state, data)
+
+    def cancel(self) -> None:
+        pass
+
+
+def helper(prepare: Callable[[], object], finish: Callable[[object, object], object]):
+    """``h.result(data)`` = ``finish(prepare(), data)``, with ``prepare()`` started now.
+
+    In a forked child when :func:`can_fork` and more than one CPU is usable (``data`` and
+    the result are pickled; errors and warnings come back as with :func:`run_forked`), else
+    ``prepare()`` runs here at once. Call ``h.cancel()`` when the result is not wanted (it
+    ends the child). Start it before forking workers: they inherit its pipes, which it
+    therefore never reads to their end.
+    """
+    if can_fork() and usable_cpus() > 1:
+        return _Forked(prepare, finish)
+    return _Here(prepare, finish)
+
+
+def _outcome(fn: Callable, arg) -> tuple:
+    """``(ok, fn(arg) or the exception, warnings)``: what a child sends back."""
+    with warnings.catch_warnings(record=True) as log:  # the inherited filters decide
+        try:
+            out = (True, fn(arg))
+        except BaseException as e:  # noqa: BLE001 - everything goes back to the parent
+            out = (False, e)
+    return (*out, [(m.message, m.category, m.filename, m.lineno) for m in log])
+
+
+def _send(fd: int, outcome: tuple) -> None:  # pragma: no cover - runs in the child
+    try:
+        data = pickle.dumps(outcome, protocol=pickle.HIGHEST_PROTOCOL)
+    except Exception as e:  # noqa: BLE001 - an unpicklable result or exception
+        data = pickle.dumps((False, HingelineError(f"a worker's result could not be sent back ({e})"), outcome[2]))
+    _write(fd, data)
+
+
+def _write(fd: int, data: bytes) -> None:
+    """One length-prefixed message (the reader does not wait for the pipe's end, which
+    other children may hold open)."""
+    view = memoryview(struct.pack("<Q", len(data)) + data)
+    while view:
+        view = view[os.write(fd, view):]
+
+
+def _read(fd: int) -> bytes:
+    """One message of :func:`_write` (``b""`` if the writer ended first)."""
+    head = _read_n(fd, 8)
+    return _read_n(fd, struct.unpack("<Q", head)[0]) if len(head) == 8 else b""
+
+
+def _read_n(fd: int, n: int) -> bytes:
+    parts, got = [], 0
+    while got < n:
+        b = os.read(fd, min(n - got, 1 << 20))
+        if not b:
+            break
+        parts.append(b)
+        got += len(b)
+    return b"".join(parts)
+
+
+def _receive(fd: int, pid: int) -> tuple:
+    """A child's outcome, then the child reaped (ended if this is interrupted)."""
+    try:
+        data = _read(fd)
+    except BaseException:
+        _end(pid, fd)
+        raise
+    os.close(fd)
+    _, status = os.waitpid(pid, 0)
+    if not data:
+        how = (f"signal {signal.Signals(-os.waitstatus_to_exitcode(status)).name}"
+               if os.WIFSIGNALED(status) else f"exit status {os.waitstatus_to_exitcode(status)}")
+        raise HingelineError(f"a worker process ended without its result ({how})")
+    return pickle.loads(data)
+
+
+def _end(pid: int, fd: int) -> None:
+    """Terminate and reap a child whose result is not wanted."""
+    try:
+        os.kill(pid, signal.SIGTERM)
+    except ProcessLookupError:
+        pass
+    os.close(fd)
+    os.waitpid(pid, 0)
+
+
+def _deliver(outcomes: list[tuple]) -> list:
+    """The children's warnings issued here (each distinct one once), then the first
+    exception raised, or the values."""
     seen = set()
     for _, _, caught in outcomes:
         for w in caught:
@@ -90,20 +223,3 @@ def run_forked(fn: Callable, items: Sequence, meanwhile: Callable[[], None] | No
         if not ok:
             raise value
     return [value for _, value, _ in outcomes]
-
-
-def _child(fn: Callable, item, w: int) -> None:  # pragma: no cover - runs in the child
-    caught = []
-    try:
-        with warnings.catch_warnings(record=True) as log:  # the inherited filters decide
-            value = fn(item)
-        caught = [(m.message, m.category, m.filename, m.lineno) for m in log]
-        out = (True, value, caught)
-    except BaseException as e:  # noqa: BLE001 - everything goes back to the parent
-        out = (False, e, caught)
-    try:
-        data = pickle.dumps(out, protocol=pickle.HIGHEST_PROTOCOL)
-    except Exception as e:  # noqa: BLE001 - an unpicklable result or exception
-        data = pickle.dumps((False, HingelineError(f"a worker's result could not be sent back ({e})"), caught))
-    with os.fdopen(w, "wb") as f:
-        f.write(data)

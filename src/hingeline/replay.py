@@ -207,12 +207,12 @@ class _Result:
 
 
 def _replay_all(rec: Recording, designs, *, drive="auto", write_log=True, start="auto",
-                recompute_bay=False, substep_s=None, figure=False, jobs=1, meanwhile=None):
+                recompute_bay=False, substep_s=None, figure=False, jobs=1):
     """Replay ``rec`` through ``designs`` [(Architecture, out_dir or None)]: a streamed pass
     over the recording (each chunk read once, then through every design's plant) — one
     pass for all designs, or with ``jobs > 1`` one per group of designs, each group in a
     forked worker process (:func:`_jobs`; the results are those of the single pass, bit for
-    bit). ``meanwhile()`` runs in this process while the workers replay (serially: first).
+    bit).
 
     Returns ``(flights, figure curves)``; the curves (``figure=True``) are, decimated to
     about :data:`_FIGURE_POINTS` rows, the time, the bay temperature and per design the
@@ -241,10 +241,8 @@ def _replay_all(rec: Recording, designs, *, drive="auto", write_log=True, start=
         from .forked import run_forked
 
         _load_kernels(rec, designs, substep_s)  # once here, not once per worker
-        parts = run_forked(replay_group, groups, meanwhile)
+        parts = run_forked(replay_group, groups)
     else:
-        if meanwhile is not None:
-            meanwhile()
         parts = [replay_group(groups[0])]
     results: list = [None] * len(designs)
     for g, (_, res) in zip(groups, parts, strict=True):
@@ -773,11 +771,27 @@ def compare(recording, designs: Sequence, out_dir=None, write_log: bool = True, 
         labels.append(label)
         archs.append((a, Path(out_dir) / _safe(label) if out_dir is not None else None))
     draw = out_dir is not None and figure  # its curves come from the pass, logs or not
-    fig_axes = []
     n_jobs = _jobs(jobs, [a for a, _ in archs])
+    drawing = None
+    if draw:
+        from .forked import helper
+
+        # matplotlib's import and the figure's panels in a helper process, on the core this
+        # one leaves idle until its workers start (it draws the curves at the end)
+        drawing = helper(_comparison_axes, _finish_comparison)
+    try:
+        return _compare(rec, archs, labels, out_dir, write_log, drive, start, recompute_bay, substep_s,
+                        n_jobs, drawing)
+    finally:
+        if drawing is not None:
+            drawing.cancel()  # (nothing left to end once it drew)
+
+
+def _compare(rec, archs, labels, out_dir, write_log, drive, start, recompute_bay, substep_s, n_jobs,
+             drawing) -> pd.DataFrame:
     flights, curves = _replay_all(rec, archs, drive=drive, write_log=write_log, start=start,
-                                  recompute_bay=recompute_bay, substep_s=substep_s, figure=draw,
-                                  jobs=n_jobs, meanwhile=(lambda: fig_axes.append(_comparison_axes())) if draw else None)
+                                  recompute_bay=recompute_bay, substep_s=substep_s, figure=drawing is not None,
+                                  jobs=n_jobs)
     rows = []
     for (a, _), label, f in zip(archs, labels, flights, strict=True):
         s = f.summary
@@ -796,8 +810,8 @@ def compare(recording, designs: Sequence, out_dir=None, write_log: bool = True, 
 
         out = Path(out_dir)
         atomic_write_bytes(out / COMPARISON_TABLE_NAME, table.to_csv(index=False).encode())
-        if draw:
-            _draw_comparison(curves, labels, out / COMPARISON_FIGURE_NAME, [a.name for a, _ in archs], fig_axes[0])
+        if drawing is not None:
+            drawing.result((curves, labels, out / COMPARISON_FIGURE_NAME, [a.name for a, _ in archs]))
     table.attrs["flights"] = flights
     table.attrs["jobs"] = n_jobs
     return table
@@ -870,6 +884,12 @@ def _plot_comparison(fig_axes, curves, labels, architectures=None):
             ax.plot(tm, curves["T_bay_K"] - 273.15, "k:", label="bay" if i == 0 else None)
     axes[0].legend(loc="best", fontsize=8)
     return fig
+
+
+def _finish_comparison(fig_axes, job) -> Path:
+    """Draw ``job`` = (curves, labels, path, architectures) into :func:`_comparison_axes`."""
+    curves, labels, path, architectures = job
+    return _draw_comparison(curves, labels, path, architectures, fig_axes)
 
 
 def _draw_comparison(curves, labels, path, architectures=None, fig_axes=None) -> Path:
