@@ -11,8 +11,9 @@ best of ``--repeat``:
   (:mod:`hingeline.props`), with ``hingeline/external-actuators`` 0 (JSBSim's actuators, as
   bare) and 1 (as in co-simulation: the surfaces wait for the plant);
 * per technology and log rate: the flight (:func:`hingeline.fly`, log to disk), the part spent
-  inside the compiled batch calls (JSBSim's ``Run``, property I/O, plant, log rows, checks) and
-  the rest (start-up, Python between batches, log chunks handed over, summary).
+  inside the compiled batch calls (JSBSim's ``Run``, property I/O, plant, log rows, checks;
+  beyond JSBSim alone: external actuators 1 with a plant, 0 for ``ideal``) and the rest
+  (start-up, Python between batches, log chunks handed over, summary).
 
 The last line is one JSON object. Usage: ``python benchmarks/frame_loop.py [--script mission]
 [--repeat 2] [--archs ideal,sha,ema,eha]``.
@@ -123,8 +124,10 @@ def main() -> None:
         for rate in (None, 10.0):
             what = "every frame" if rate is None else f"{rate:g} Hz log"
             tot, ins, out = (best[(a, rate, k)] for k in ("total", "inside", "outside"))
+            # the plant engages the external actuators; ideal flies on JSBSim's own
+            jsb = best["bare pointer" if a == "ideal" else "bare pointer ext"]
             print(f"{a:5s} {what:11s}: {tot:6.2f} us/frame = {tot / b:4.2f}x bare; in the compiled calls "
-                  f"{ins:6.2f} (JSBSim + {ins - best['bare pointer ext']:5.2f}), around them {out:5.2f}")
+                  f"{ins:6.2f} (JSBSim + {ins - jsb:5.2f}), around them {out:5.2f}")
     print(json.dumps(res))
 
 
