@@ -604,10 +604,11 @@ def _dual_store(work, j, st):
 
 
 @njit(inline="always")
-def _dual_shaft(params, work, state, h, j, t_amb):
+def _dual_shaft(params, work, state, h, j, t_amb, drag):
     """Shaft coefficients of dual drive ``j`` for the channels that drive: inertia
     ``J − (2 − n) J_ch``, viscous friction plus the bypass damping of each EHA channel
-    not driving, leakage ``2 k_l/n`` (one chamber of half the area carries the load)."""
+    not driving, leakage ``2 k_l/n`` (one chamber of half the area carries the load);
+    ``drag``: :func:`drag_factor` at ``t_amb``."""
     na = state[S_A1, j] + state[S_A2, j]
     je = params[P_J, j] - (2.0 - na) * params[P_JCH, j]
     # both EHA channels bypassed: the surface mass alone (floor for a requirement without one)
@@ -616,7 +617,7 @@ def _dual_shaft(params, work, state, h, j, t_amb):
     work[W_KL, j] = 2.0 * params[P_KLEAK, j] / na if na > 0.0 else 0.0
     b = params[P_B0, j]
     if params[P_FRIC_C, j] != 0.0:
-        b *= drag_factor(t_amb)
+        b *= drag
     if params[P_JCH, j] > 0.0:
         b *= 0.5 * na  # an isolated EHA motor-pump takes its bearing friction along
     b += (2.0 - na) * params[P_BDAMP, j]
@@ -697,7 +698,7 @@ def _torque_consts(fe, g, ca, cb, hjws):
 
 @njit(inline="always")
 def _drive_lane(b, ln, h, fast):
-    """One lane of :func:`_drive_lanes`, one sub-step: 1 if a limit binds (state kept)."""
+    """One lane of :func:`_drive_lanes`, one sub-step (its unlimited path)."""
     # _drive_sub's unlimited path (the same operations in the same order)
     x = b[B_X * L + ln]
     w = b[B_W * L + ln]
@@ -743,18 +744,17 @@ def _drive_lane(b, ln, h, fast):
     e_out = b[B_EOUT * L + ln]
     f_sum = b[B_FSUM * L + ln]
     v = g * wm - klf
-    # a limited lane keeps its state for the scalar sub-step below
-    b[B_X * L + ln] = x if lim else x + h * v
-    b[B_W * L + ln] = w if lim else w1
-    b[B_Z * L + ln] = z if lim else z1
-    b[B_XR * L + ln] = xr if lim else xr1
-    b[B_EIN * L + ln] = e_in if lim else e_in + (ui if ui > 0.0 else 0.0)
-    b[B_EHEAT * L + ln] = e_heat if lim else e_heat + i * i
-    b[B_EMECH * L + ln] = e_mech if lim else e_mech + kt * i * wm
-    b[B_EOUT * L + ln] = e_out if lim else e_out + f * v
-    b[B_FSUM * L + ln] = f_sum if lim else f_sum + f
-    b[B_LIM * L + ln] = 1.0 if lim else 0.0
-    return 1 if lim else 0
+    b[B_X * L + ln] = x + h * v
+    b[B_W * L + ln] = w1
+    b[B_Z * L + ln] = z1
+    b[B_XR * L + ln] = xr1
+    b[B_EIN * L + ln] = e_in + (ui if ui > 0.0 else 0.0)
+    b[B_EHEAT * L + ln] = e_heat + i * i
+    b[B_EMECH * L + ln] = e_mech + kt * i * wm
+    b[B_EOUT * L + ln] = e_out + f * v
+    b[B_FSUM * L + ln] = f_sum + f
+    # a limit bound in this sub-step: the lane's frame is redone by the scalar sub-step
+    b[B_LIM * L + ln] = 1.0 if lim else b[B_LIM * L + ln]
 
 
 @njit(cache=True, error_model="numpy")
@@ -817,35 +817,32 @@ def _drive_lanes(params, work, k_spring, h, nsub, j0, nl, b, first):
             fast = fast and t0 != 0.0
             b[B_KLF * L + ln] = b[B_KL * L + ln] * b[B_FE * L + ln]
     for _ in range(nsub):
-        nlim = 0
         if fast:
             for ln in range(L):
-                nlim += _drive_lane(b, ln, h, True)
+                _drive_lane(b, ln, h, True)
         else:
             for ln in range(L):
-                nlim += _drive_lane(b, ln, h, False)
-        if nlim:
-            for ln in range(nl):
-                if b[B_LIM * L + ln] != 0.0:
-                    j = j0 + ln
-                    s = _drive_sub((b[B_X * L + ln], b[B_W * L + ln], b[B_Z * L + ln], b[B_XR * L + ln],
-                                    b[B_EIN * L + ln], b[B_EHEAT * L + ln], b[B_EOUT * L + ln],
-                                    b[B_FSUM * L + ln], b[B_EMECH * L + ln]),
-                                   _drive_consts(params, j, h, work[W_XC, j], work[W_FE, j], k_spring[j],
-                                                 work[W_C1, j], work[W_C2, j], work[W_C3, j], work[W_RT, j],
-                                                 work[W_C4, j]))
-                    b[B_X * L + ln], b[B_W * L + ln], b[B_Z * L + ln], b[B_XR * L + ln] = s[0], s[1], s[2], s[3]
-                    b[B_EIN * L + ln], b[B_EHEAT * L + ln], b[B_EOUT * L + ln] = s[4], s[5], s[6]
-                    b[B_FSUM * L + ln], b[B_EMECH * L + ln] = s[7], s[8]
+                _drive_lane(b, ln, h, False)
     for ln in range(nl):
-        _drive_store(work, j0 + ln, (b[B_X * L + ln], b[B_W * L + ln], b[B_Z * L + ln], b[B_XR * L + ln],
+        if b[B_LIM * L + ln] != 0.0:
+            # a limit bound: the frame again from its start, by the scalar sub-step
+            j = j0 + ln
+            s = (work[W_X, j], work[W_W, j], work[W_Z, j], work[W_XR, j], 0.0, 0.0, 0.0, 0.0, 0.0)
+            p = _drive_consts(params, j, h, work[W_XC, j], work[W_FE, j], k_spring[j], work[W_C1, j],
+                              work[W_C2, j], work[W_C3, j], work[W_RT, j], work[W_C4, j])
+            for _ in range(nsub):
+                s = _drive_sub(s, p)
+            _drive_store(work, j, s)
+    for ln in range(nl):
+        if b[B_LIM * L + ln] == 0.0:
+            _drive_store(work, j0 + ln, (b[B_X * L + ln], b[B_W * L + ln], b[B_Z * L + ln], b[B_XR * L + ln],
                                      b[B_EIN * L + ln], b[B_EHEAT * L + ln], b[B_EOUT * L + ln],
                                      b[B_FSUM * L + ln], b[B_EMECH * L + ln]))
 
 
 @njit(inline="always")
 def _dual_lane(b, ln, h, fast):
-    """One lane of :func:`_dual_lanes`, one sub-step: 1 if it is left to :func:`_dual_sub`."""
+    """One lane of :func:`_dual_lanes`, one sub-step (both channels driving, unlimited)."""
     # _dual_sub's path with both channels driving and free
     x = b[D_X * L + ln]
     w = b[D_W * L + ln]
@@ -902,20 +899,19 @@ def _dual_lane(b, ln, h, fast):
     ffs = b[D_FF * L + ln]
     e_out = b[D_EOUT * L + ln]
     f_sum = b[D_FSUM * L + ln]
-    b[D_X * L + ln] = x if lim else x + h * v
-    b[D_W * L + ln] = w if lim else w1
-    b[D_Z * L + ln] = z if lim else z1
-    b[D_XR * L + ln] = xr if lim else xr1
-    b[D_E1 * L + ln] = e1 if lim else e1 + (ui1 if ui1 > 0.0 else 0.0)
-    b[D_E2 * L + ln] = e2 if lim else e2 + (ui2 if ui2 > 0.0 else 0.0)
-    b[D_Q1 * L + ln] = q1 if lim else q1 + i1 * i1
-    b[D_Q2 * L + ln] = q2 if lim else q2 + i2 * i2
-    b[D_EMECH * L + ln] = e_mech if lim else e_mech + kt * (i1 + i2) * wm
-    b[D_FF * L + ln] = ffs if lim else ffs + kt * (i1 - i2)
-    b[D_EOUT * L + ln] = e_out if lim else e_out + f * v
-    b[D_FSUM * L + ln] = f_sum if lim else f_sum + f
-    b[D_LIM * L + ln] = 1.0 if lim else 0.0
-    return 1 if lim else 0
+    b[D_X * L + ln] = x + h * v
+    b[D_W * L + ln] = w1
+    b[D_Z * L + ln] = z1
+    b[D_XR * L + ln] = xr1
+    b[D_E1 * L + ln] = e1 + (ui1 if ui1 > 0.0 else 0.0)
+    b[D_E2 * L + ln] = e2 + (ui2 if ui2 > 0.0 else 0.0)
+    b[D_Q1 * L + ln] = q1 + i1 * i1
+    b[D_Q2 * L + ln] = q2 + i2 * i2
+    b[D_EMECH * L + ln] = e_mech + kt * (i1 + i2) * wm
+    b[D_FF * L + ln] = ffs + kt * (i1 - i2)
+    b[D_EOUT * L + ln] = e_out + f * v
+    b[D_FSUM * L + ln] = f_sum + f
+    b[D_LIM * L + ln] = 1.0 if lim else b[D_LIM * L + ln]
 
 
 @njit(cache=True, error_model="numpy")
@@ -982,27 +978,25 @@ def _dual_lanes(params, work, state, k_spring, h, nsub, j0, nl, b, first):
             fast = fast and t0 != 0.0
             b[D_KLF * L + ln] = b[D_KL * L + ln] * b[D_FE * L + ln]
     for _ in range(nsub):
-        nlim = 0
         if fast:
             for ln in range(L):
-                nlim += _dual_lane(b, ln, h, True)
+                _dual_lane(b, ln, h, True)
         else:
             for ln in range(L):
-                nlim += _dual_lane(b, ln, h, False)
-        if nlim:
-            for ln in range(nl):
-                if b[D_LIM * L + ln] != 0.0:
-                    s = _dual_sub((b[D_X * L + ln], b[D_W * L + ln], b[D_Z * L + ln], b[D_XR * L + ln],
-                                   b[D_E1 * L + ln], b[D_E2 * L + ln], b[D_Q1 * L + ln], b[D_Q2 * L + ln],
-                                   b[D_EOUT * L + ln], b[D_FSUM * L + ln], b[D_EMECH * L + ln],
-                                   b[D_FF * L + ln]),
-                                  _dual_consts(params, work, state, k_spring, h, j0 + ln))
-                    b[D_X * L + ln], b[D_W * L + ln], b[D_Z * L + ln], b[D_XR * L + ln] = s[0], s[1], s[2], s[3]
-                    b[D_E1 * L + ln], b[D_E2 * L + ln], b[D_Q1 * L + ln], b[D_Q2 * L + ln] = s[4], s[5], s[6], s[7]
-                    b[D_EOUT * L + ln], b[D_FSUM * L + ln], b[D_EMECH * L + ln], b[D_FF * L + ln] = (
-                        s[8], s[9], s[10], s[11])
+                _dual_lane(b, ln, h, False)
     for ln in range(nl):
-        _dual_store(work, j0 + ln, (b[D_X * L + ln], b[D_W * L + ln], b[D_Z * L + ln], b[D_XR * L + ln],
+        if b[D_LIM * L + ln] != 0.0:
+            # a limit bound or a channel does not drive: the frame again, by the scalar sub-step
+            j = j0 + ln
+            s = (work[W_X, j], work[W_W, j], work[W_Z, j], work[W_XR, j], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                 0.0, 0.0)
+            p = _dual_consts(params, work, state, k_spring, h, j)
+            for _ in range(nsub):
+                s = _dual_sub(s, p)
+            _dual_store(work, j, s)
+    for ln in range(nl):
+        if b[D_LIM * L + ln] == 0.0:
+            _dual_store(work, j0 + ln, (b[D_X * L + ln], b[D_W * L + ln], b[D_Z * L + ln], b[D_XR * L + ln],
                                     b[D_E1 * L + ln], b[D_E2 * L + ln], b[D_Q1 * L + ln], b[D_Q2 * L + ln],
                                     b[D_EOUT * L + ln], b[D_FSUM * L + ln], b[D_EMECH * L + ln],
                                     b[D_FF * L + ln]))
@@ -1101,6 +1095,10 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
             hs[j] = h
             dts[j] = dt
             tas[j] = 0.0
+    # the screw's drag factor (two powers and a logarithm) of the last T_amb it was taken
+    # at: the actuators of a frame share the bay temperature
+    t_drag = math.nan
+    f_drag = 1.0
     for k in range(m):
         # frame set-up: inputs, state, temperature-dependent coefficients
         for j in range(n):
@@ -1123,7 +1121,9 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                 tas[j] = t_amb[k, u]
                 b = params[P_B0, j]
                 if params[P_FRIC_C, j] != 0.0:
-                    b *= drag_factor(t_amb[k, u])
+                    if t_amb[k, u] != t_drag:
+                        t_drag, f_drag = t_amb[k, u], drag_factor(t_amb[k, u])
+                    b *= f_drag
                 hb = 0.5 * h * b / params[P_J, j]
                 ka = h * params[P_KT, j] / params[P_J, j]
                 c1[j] = 1.0 - hb
@@ -1139,7 +1139,9 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                                  1.0 if c == 2.0 else state[S_A2, j])
                     ws[j] = state[S_W, j]
                 if t_amb[k, u] != tas[j]:
-                    _dual_shaft(params, work, state, h, j, t_amb[k, u])
+                    if t_amb[k, u] != t_drag:
+                        t_drag, f_drag = t_amb[k, u], drag_factor(t_amb[k, u])
+                    _dual_shaft(params, work, state, h, j, t_amb[k, u], f_drag)
                 rts[j] = params[P_R, j] * (state[S_T, j] - T_CU0_K) * (1.0 / (T_R_REF_K - T_CU0_K))
                 work[W_RT2, j] = params[P_R, j] * (state[S_T2, j] - T_CU0_K) * (1.0 / (T_R_REF_K - T_CU0_K))
             elif j >= n_sha:
