@@ -649,9 +649,11 @@ def set_channels(params, ctx_state, ctx_work, j, a1, a2):
 # The drives of a frame go through their sub-steps L at a time, one lane each, in loops over
 # the lanes that LLVM turns into SIMD (4 lanes a vector). A lane takes the unlimited path of
 # its sub-step (neither the current nor the voltage limit binds: 99.96 % of the mission's
-# sub-steps) with every branch of it a select; a lane where a limit binds (or, dual channel,
-# a channel does not drive) is flagged, left unchanged, and redone by the scalar sub-step
-# (_drive_sub, _dual_sub) from the same state. Each lane computes exactly the operations of
+# sub-steps) with every branch of it a select; a lane where a limit binds in any sub-step of
+# the frame (or, dual channel, a channel does not drive) is flagged, and its frame is redone
+# from the frame's start by the scalar sub-step (_drive_sub, _dual_sub): per sub-step a flag
+# instead of a select of every state value (0.02–0.04 % of the lanes' frames are redone on the
+# mission: a limit that binds binds the whole frame). Each lane computes exactly the operations of
 # the scalar sub-step, in the same order (no contraction, no reassociation), so the logs are
 # bit-identical to the scalar kernel's. Without a spring (k_s = 0) and with a non-zero load
 # the force is F exactly in every sub-step (F + 0 x = F), so the load torque, its Coulomb
@@ -661,6 +663,8 @@ def set_channels(params, ctx_state, ctx_work, j, a1, a2):
 # kept over the frames of one run() call: the constants that depend on parameters only are
 # written at its first frame, those of T_amb (and the channels) when they change. A group of
 # fewer than L drives is padded with copies of its first lane, whose results are dropped.
+# (Loading the frame's state through vectorised loops, or writing a frame's outputs through
+# a view of out, measured slower than these scalar loops.)
 #: lanes of a drive group
 L = 8
 # lane rows, single channel: state (and the limit flag), the per-frame constants, the
