@@ -2,9 +2,9 @@
 the group it runs in. Each actuator of a 9-drive plant (two groups of lanes, the second padded)
 is compared bit for bit with the same actuator alone (one lane, seven padding copies); a spring
 on one actuator sends its whole group through the general lane path while each other actuator
-alone takes the spring-free one, and large loads and steps make the current and voltage limits bind
-(the scalar sub-step redoes those lanes). The scalar sub-step is the reference: every path must
-give its exact numbers."""
+alone takes the spring-free one, and a zero load takes the general path in both. (The limited
+path, a lane's frame redone by the scalar sub-step, is checked against physics by the stall and
+overload tests of test_drive.py, test_ema.py and test_eha.py.)"""
 
 from __future__ import annotations
 
