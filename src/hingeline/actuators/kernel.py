@@ -840,8 +840,8 @@ def _drive_lanes(params, work, k_spring, h, nsub, j0, nl, b, first):
     for ln in range(nl):
         if b[B_LIM * L + ln] == 0.0:
             _drive_store(work, j0 + ln, (b[B_X * L + ln], b[B_W * L + ln], b[B_Z * L + ln], b[B_XR * L + ln],
-                                     b[B_EIN * L + ln], b[B_EHEAT * L + ln], b[B_EOUT * L + ln],
-                                     b[B_FSUM * L + ln], b[B_EMECH * L + ln]))
+                                         b[B_EIN * L + ln], b[B_EHEAT * L + ln], b[B_EOUT * L + ln],
+                                         b[B_FSUM * L + ln], b[B_EMECH * L + ln]))
 
 
 @njit(inline="always")
@@ -1001,9 +1001,9 @@ def _dual_lanes(params, work, state, k_spring, h, nsub, j0, nl, b, first):
     for ln in range(nl):
         if b[D_LIM * L + ln] == 0.0:
             _dual_store(work, j0 + ln, (b[D_X * L + ln], b[D_W * L + ln], b[D_Z * L + ln], b[D_XR * L + ln],
-                                    b[D_E1 * L + ln], b[D_E2 * L + ln], b[D_Q1 * L + ln], b[D_Q2 * L + ln],
-                                    b[D_EOUT * L + ln], b[D_FSUM * L + ln], b[D_EMECH * L + ln],
-                                    b[D_FF * L + ln]))
+                                        b[D_E1 * L + ln], b[D_E2 * L + ln], b[D_Q1 * L + ln], b[D_Q2 * L + ln],
+                                        b[D_EOUT * L + ln], b[D_FSUM * L + ln], b[D_EMECH * L + ln],
+                                        b[D_FF * L + ln]))
 
 
 @njit(cache=True)
