@@ -1264,13 +1264,15 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                     # laminar-turbulent transition of each edge (Δp_e = Δp/2, D_H = √(4A/π)):
                     # q = C_q A √(Δp/ρ) (1 + (2 p_cr/Δp)²)^(-1/4), p_cr = ρ π Re_cr² ν² / (8 C_q² A)
                     # (with a load mass the factor is taken at the sub-step's first estimate of Δp)
-                    lam = 1.0
                     den = am * adp
-                    if 2e4 * c2[j] > den:
-                        # only then is r = 2 p_cr/Δp > 1e-4 (the factor differs from 1 by > 1e-9)
-                        r = 2.0 * c2[j] / den if den > 0.0 else 0.0
-                        lam = 1.0 / math.sqrt(math.sqrt(1.0 + r * r))
+                    # only when 2e4 p_cr-ish > am |dp| is r = 2 p_cr/Δp > 1e-4 (the factor differs
+                    # from 1 by > 1e-9); otherwise the edges are turbulent (factor 1)
+                    laminar = 2e4 * c2[j] > den and den > 0.0
                     if b == 0.0:
+                        lam = 1.0
+                        if laminar:
+                            r = 2.0 * c2[j] / den
+                            lam = 1.0 / math.sqrt(math.sqrt(1.0 + r * r))
                         sq = params[P_CQR, j] * math.sqrt(adp) * lam
                         # beyond stall the load drives the piston back into the pressure line:
                         # the flow reverses, none is drawn from (or credited to) the supply
@@ -1278,15 +1280,24 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                         v = q * iap
                     else:
                         # implicit in the new speed v+: p_L = (F + c v+ + m (v+ - v)/h)/A and
-                        # v+ = s k sqrt(|dp|) sign(dp) with k = |A_v| C_q/(sqrt(rho) A),
+                        # v+ = s k sqrt(|dp|) sign(dp) with k = λ |A_v| C_q/(sqrt(rho) A),
                         # s = sign(A_v), dp = dpst - s p_L; squared, a quadratic in v+ with the
                         # root v+ = s 2 k2 g/(k2 b + sqrt(k2^2 b^2 + 4 k2 |g|)), b = (m/h + c)/A,
                         # g = dpst - s (F/A - m v/(h A)) (the sign of dp at v+)
-                        kq = am * params[P_CQR, j] * iap * lam
+                        kq = am * params[P_CQR, j] * iap
                         k2 = kq * kq
-                        den = k2 * b + math.sqrt(k2 * k2 * b * b + 4.0 * k2 * adp)
+                        e = 4.0 * k2 * adp
+                        if laminar:
+                            # λ² = (1 + r²)^(-1/2) = den/S with S = √(den² + (2 p_cr A)²): the
+                            # quadratic multiplied through by S has the same root with k2 → k2 den
+                            # and 4 k2 |g| → 4 k2 den |g| S; two square roots and one division
+                            # instead of four divisions and three roots (the sub-step's cost)
+                            cr = 2.0 * c2[j]
+                            k2 = k2 * den
+                            e = 4.0 * k2 * adp * math.sqrt(den * den + cr * cr)
+                        den = k2 * b + math.sqrt(k2 * k2 * b * b + e)
                         v = sgn * 2.0 * k2 * dp / den if den > 0.0 else 0.0
-                        q = v / iap
+                        q = v * params[P_AP, j]
                         ws[j] = v
                     qs = abs(q) if dp >= 0.0 else 0.0
                 # leakage: laminar through the lands, ∝ (p_s − p_t)/ν, from the centred
