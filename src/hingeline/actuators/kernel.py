@@ -176,6 +176,7 @@ ACC_N = 1.4
 #: by its own system pressure drops out at a small fraction of the 3000 psi rating.
 MODE_OFF_PA = 200.0 * 6894.757
 MODE_ON_PA = 400.0 * 6894.757
+LN10 = math.log(10.0)
 
 # context rows
 R_STATE = NP
@@ -520,23 +521,43 @@ def _sha_groups(n):
 # _sha_sub computes (bit-identical); the sub-step is then bound by the latency of one chain
 # (two square roots and a division) rather than by the instruction count of seven.
 LANES = 8
-(Q_X, Q_W, Q_EIN, Q_EHEAT, Q_EOUT, Q_FSUM, Q_XC, Q_FE, Q_KS, Q_KP, Q_AMAX, Q_IAP, Q_DPST, Q_B,
- Q_SBM, Q_SKA, Q_C2T, Q_CR2, Q_CQR, Q_AP, Q_IALK, Q_C1DP) = range(22)
-NQ = 22
+# lane rows: state and sums (per frame), frame inputs and viscosity terms (per frame), and
+# constants (filled when the chamber configuration or the sub-step changes)
+(Q_X, Q_W, Q_EIN, Q_EHEAT, Q_EOUT, Q_FSUM, Q_XC, Q_FE, Q_C2T, Q_CR2, Q_C1DP, Q_KS, Q_KP, Q_AMAX,
+ Q_IAP, Q_DPST, Q_B, Q_SBM, Q_CQR, Q_AP, Q_IALK) = range(21)
+NQ = 21
 
 
 @njit(inline="always")
-def _lanes_ok(work, j):
+def _sha_lane_ok(work, j):
     """Whether SHA ``j`` takes the lane path (a chamber active, a mass or damping on the
     piston: the branch of _sha_sub the lanes compute)."""
     return work[W_SIA, j] != 0.0 and work[W_SB, j] != 0.0
 
 
+@njit(cache=True)
+def _sha_lanes_consts(params, work, k_spring, j0, cnt, dpst, lb):
+    """The constant rows of the lanes of SHA ``j0 .. j0 + cnt - 1`` (unused lanes repeat the
+    first SHA: finite values, results discarded)."""
+    for i in range(LANES):
+        j = j0 + (i if i < cnt else 0)
+        lb[Q_KS * LANES + i] = k_spring[j]
+        lb[Q_KP * LANES + i] = params[P_KP, j]
+        lb[Q_AMAX * LANES + i] = params[P_AMAX, j]
+        lb[Q_IAP * LANES + i] = work[W_SIA, j]
+        lb[Q_DPST * LANES + i] = dpst
+        lb[Q_B * LANES + i] = work[W_SB, j]
+        lb[Q_SBM * LANES + i] = work[W_SBM, j]
+        lb[Q_CQR * LANES + i] = params[P_CQR, j]
+        lb[Q_AP * LANES + i] = params[P_AP, j]
+        lb[Q_IALK * LANES + i] = params[P_IALK, j]
+
+
 @njit(cache=True, error_model="numpy")
-def _sha_lanes(params, work, k_spring, h, nsub, j0, cnt, dpst, lb):
+def _sha_lanes(work, h, nsub, j0, cnt, dpst, lb):
     """SHA ``j0 .. j0 + cnt - 1`` (``cnt ≤ LANES``; plain: both systems at the rated
-    pressure rise ``dpst``, every chamber active) over the frame's ``nsub`` sub-steps in
-    the lanes of ``lb``; unused lanes repeat the first SHA (finite, discarded)."""
+    pressure rise ``dpst``, every chamber active, so the valve's whole opening meters)
+    over the frame's ``nsub`` sub-steps in the lanes of ``lb``."""
     for i in range(LANES):
         j = j0 + (i if i < cnt else 0)
         c2 = work[W_C2, j]
@@ -549,31 +570,22 @@ def _sha_lanes(params, work, k_spring, h, nsub, j0, cnt, dpst, lb):
         lb[Q_FSUM * LANES + i] = work[W_FSUM, j]
         lb[Q_XC * LANES + i] = work[W_XC, j]
         lb[Q_FE * LANES + i] = work[W_FE, j]
-        lb[Q_KS * LANES + i] = k_spring[j]
-        lb[Q_KP * LANES + i] = params[P_KP, j]
-        lb[Q_AMAX * LANES + i] = params[P_AMAX, j]
-        lb[Q_IAP * LANES + i] = work[W_SIA, j]
-        lb[Q_DPST * LANES + i] = dpst
-        lb[Q_B * LANES + i] = work[W_SB, j]
-        lb[Q_SBM * LANES + i] = work[W_SBM, j]
-        lb[Q_SKA * LANES + i] = work[W_SKA, j]
         lb[Q_C2T * LANES + i] = 2e4 * c2
         lb[Q_CR2 * LANES + i] = cr * cr
-        lb[Q_CQR * LANES + i] = params[P_CQR, j]
-        lb[Q_AP * LANES + i] = params[P_AP, j]
-        lb[Q_IALK * LANES + i] = params[P_IALK, j]
         lb[Q_C1DP * LANES + i] = work[W_C1, j] * dpst
     for _ in range(nsub):
         for i in range(LANES):
-            # _sha_sub, branch with an active chamber and b != 0, plain
+            # _sha_sub, its branch with an active chamber, b != 0 and plain (there the
+            # metering share is 1, |A| 1 = |A|; the sign as a select: dpst - (-t) = dpst + t)
             x = lb[Q_X * LANES + i]
             f = lb[Q_FE * LANES + i] + lb[Q_KS * LANES + i] * x
             a = _clip(lb[Q_KP * LANES + i] * (lb[Q_XC * LANES + i] - x), lb[Q_AMAX * LANES + i])
             iap = lb[Q_IAP * LANES + i]
-            sgn = 1.0 if a >= 0.0 else -1.0
-            dp = lb[Q_DPST * LANES + i] - sgn * (f * iap - lb[Q_SBM * LANES + i] * lb[Q_W * LANES + i])
+            pos = a >= 0.0
+            t = f * iap - lb[Q_SBM * LANES + i] * lb[Q_W * LANES + i]
+            dp = lb[Q_DPST * LANES + i] - t if pos else lb[Q_DPST * LANES + i] + t
             adp = abs(dp)
-            am = abs(a) * lb[Q_SKA * LANES + i]
+            am = abs(a)
             den = am * adp
             laminar = lb[Q_C2T * LANES + i] > den and den > 0.0
             kq = am * lb[Q_CQR * LANES + i] * iap
@@ -585,11 +597,11 @@ def _sha_lanes(params, work, k_spring, h, nsub, j0, cnt, dpst, lb):
             e = el if laminar else 4.0 * k2t * adp
             b = lb[Q_B * LANES + i]
             dd = k2 * b + math.sqrt(k2 * k2 * b * b + e)
-            v = sgn * 2.0 * k2 * dp / dd
+            v = (2.0 if pos else -2.0) * k2 * dp / dd
             v = v if dd > 0.0 else 0.0
             q = v * lb[Q_AP * LANES + i]
             qs = abs(q) if dp >= 0.0 else 0.0
-            lf = 1.0 - abs(a) * lb[Q_IALK * LANES + i]
+            lf = 1.0 - am * lb[Q_IALK * LANES + i]
             lf = lf if lf > 0.0 else 0.0
             qt = qs + lb[Q_C1DP * LANES + i] * lf
             lb[Q_EIN * LANES + i] += lb[Q_DPST * LANES + i] * qt
@@ -1321,7 +1333,8 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
     g1 = (jd - n_sha + L - 1) // L
     lane = np.empty((g1 * NB1 + (n - jd + L - 1) // L * NB2) * L)
     # scratch of the SHA lanes (one allocation per call, none per frame)
-    lbuf = np.empty(NQ * LANES if n_sha > 0 else 0)
+    lbuf = np.empty(NQ * LANES * ((n_sha + LANES - 1) // LANES))
+    lfill = True  # their constant rows are to be filled (first frame, configuration change)
     for k in range(m):
         for j in range(n):
             if not math.isfinite(x_cmd[k, j]):
@@ -1424,10 +1437,13 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                 rts[j] = rt
                 c4[j] = 1.0 / (1.0 / c3[j] + h * params[P_KT, j] * params[P_KT, j] / (params[P_J, j] * rt))
         # SHA oil viscosity at the frame-start oil temperature (Walther, ASTM D341):
-        # leakage ∝ Δp/ν, laminar-transition pressure of the metering edges ∝ ν²
+        # leakage ∝ Δp/ν, laminar-transition pressure of the metering edges ∝ ν². As
+        # exp(ln 10 (A − B log10 T)) = exp(ln 10 A − B ln T) and 10^y = exp(ln 10 y): one log
+        # and two exp cost 18 ns a SHA against 31 ns for log10 and two pow (ν within 7e-14,
+        # the round-off of the double exponential)
         for j in range(n_sha):
-            nu = (10.0 ** (10.0 ** (params[P_NU_A, j] - params[P_NU_B, j]
-                                     * math.log10(state[S_T, j]))) - 0.7) * 1e-6
+            nu = (math.exp(LN10 * math.exp(LN10 * params[P_NU_A, j] - params[P_NU_B, j]
+                                            * math.log(state[S_T, j]))) - 0.7) * 1e-6
             c1[j] = params[P_LK_NU, j] / nu
             c2[j] = params[P_KCR, j] * nu * nu
         # hydraulic systems: pressures, mode valves (frame-start pressure, with hysteresis;
@@ -1463,6 +1479,7 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                         pl = 0.0
                 work[W_SCF, 0] = h
                 work[W_SPL, 0] = pl
+                lfill = True
             plain = work[W_SPL, 0] != 0.0 and not (lim1 or lim2)
             s1 = SUPPLY_COLUMNS[0]
             s2 = SUPPLY_COLUMNS[1]
@@ -1494,10 +1511,14 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
             # their state in registers (the same arithmetic as the loop below)
             lanes = plain
             for j in range(n_sha):
-                lanes = lanes and _lanes_ok(work, j)
+                lanes = lanes and _sha_lane_ok(work, j)
             if lanes:
                 for j in range(0, n_sha, LANES):
-                    _sha_lanes(params, work, k_spring, h, nsub, j, min(LANES, n_sha - j), dnom, lbuf)
+                    lb = lbuf[j * NQ:(j + LANES) * NQ]
+                    if lfill:
+                        _sha_lanes_consts(params, work, k_spring, j, min(LANES, n_sha - j), dnom, lb)
+                    _sha_lanes(work, h, nsub, j, min(LANES, n_sha - j), dnom, lb)
+                lfill = False
             n4, n3, n2, n1 = _sha_groups(0 if lanes else n_sha)
             j = 0
             for _ in range(n4):
