@@ -357,7 +357,7 @@ def _sha_load(params, work, k_spring, h, j, d1, d2, plain):
     cr = 2.0 * c2
     p = (work[W_XC, j], work[W_FE, j], k_spring[j], params[P_KP, j], params[P_AMAX, j],
          work[W_SIA, j], dpst, work[W_SB, j], work[W_SBM, j], work[W_SKA, j], 2e4 * c2, cr,
-         cr * cr, params[P_CQR, j], params[P_AP, j], params[P_IALK, j], c1 * dpst, plain,
+         cr * cr, params[P_CQR, j], params[P_AP, j] * work[W_SKA, j], params[P_IALK, j], c1 * dpst, plain,
          c1 * d1, c1 * d2, work[W_SL1, j], work[W_SL2, j], work[W_SF1, j], d2, d12,
          params[P_MASS, j] / h, h)
     return st, p
@@ -549,7 +549,7 @@ def _sha_lanes_consts(params, work, k_spring, j0, cnt, dpst, lb):
         lb[Q_B * LANES + i] = work[W_SB, j]
         lb[Q_SBM * LANES + i] = work[W_SBM, j]
         lb[Q_CQR * LANES + i] = params[P_CQR, j]
-        lb[Q_AP * LANES + i] = params[P_AP, j]
+        lb[Q_AP * LANES + i] = params[P_AP, j]  # (the whole piston: every chamber active)
         lb[Q_IALK * LANES + i] = params[P_IALK, j]
 
 
@@ -1611,7 +1611,9 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                             e = 4.0 * k2 * adp * math.sqrt(den * den + cr * cr)
                         den = k2 * b + math.sqrt(k2 * k2 * b * b + e)
                         v = sgn * 2.0 * k2 * dp / den if den > 0.0 else 0.0
-                        q = v * params[P_AP, j]
+                        # flow into the active chambers, v A: A = A_p s_A (s_A = 1 or ½ exactly,
+                        # as 1/A = 1/A_p or 2/A_p), a product where v/(1/A) was a division
+                        q = v * (params[P_AP, j] * ska[j])
                         ws[j] = v
                     qs = abs(q) if dp >= 0.0 else 0.0
                 # leakage: laminar through the lands, ∝ (p_s − p_t)/ν, from the centred

@@ -1,0 +1,60 @@
+"""The SHA lanes (kernel._sha_lanes): an actuator's outputs do not depend on the path it runs
+through. Ten SHA with a mass on the piston (two groups of lanes, the second padded) take the
+lanes; beside a massless SHA, which sends the whole plant through the scalar groups
+(kernel._sha_sub), the same ten must give the same numbers bit for bit: steps that saturate
+the valve, loads up to 1.2 stall (beyond stall the flow reverses), cold oil (laminar edges)
+and warm, simplex and tandem."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from hingeline.actuators import Plant, size
+from hingeline.actuators import kernel as K
+from hingeline.surfaces import SURFACE_IDS
+
+DT = 0.01
+N = 10
+
+
+def inputs(n_frames, stall_N):
+    """Commands (steps and sines, each actuator its own) and loads up to 1.2 stall."""
+    t = np.arange(n_frames)[:, None] * DT
+    k = np.arange(N)[None, :]
+    cmd = 0.01 * np.sin(2 * np.pi * (0.5 + 0.3 * k) * t + k) + 0.02 * ((t * (1 + k)) % 1.0 > 0.5)
+    load = stall_N * (0.3 + 0.1 * k) * np.sin(2 * np.pi * 0.2 * t + 2 * k)
+    return cmd, load
+
+
+@pytest.mark.parametrize("temp_K", [233.15, 313.15])
+@pytest.mark.parametrize("channels", [1, 2])
+def test_each_lane_is_the_scalar_sub_step(design, channels, temp_K):
+    sids = [SURFACE_IDS[i % len(SURFACE_IDS)] for i in range(N)]
+    designs = [design("sha", s, channels=channels) for s in sids]
+    assert all(d.requirement.load_mass_kg > 0.0 for d in designs)
+    cmd, load = inputs(300, np.array([d.requirement.stall_load_N for d in designs]))
+    lanes = Plant(designs, substep_s=5e-4)
+    lanes.reset(temp_K=np.full(N, temp_K))
+    res = lanes.simulate(DT, cmd, load, temp_K)
+    # a massless SHA with both chambers active has no implicit-speed coefficient: not a lane
+    massless = dataclasses.replace(designs[0].requirement, load_mass_kg=0.0)
+    free = size("sha", massless, channels=channels)
+    scalar = Plant([*designs, free], substep_s=5e-4)
+    scalar.reset(temp_K=np.full(N + 1, temp_K))
+    ref = scalar.simulate(DT, np.column_stack([cmd, cmd[:, 0]]), np.column_stack([load, 0.0 * load[:, 0]]),
+                          temp_K)
+    # the paths taken: every SHA of the first plant is a lane, the massless one is not
+    wl = lanes._ctx[K.R_WORK:K.R_WORK + K.NW]
+    ws = scalar._ctx[K.R_WORK:K.R_WORK + K.NW]
+    assert np.all(wl[K.W_SB] != 0.0) and np.any(ws[K.W_SB] == 0.0)
+    for f in K.FIELDS:
+        if f not in ("pump1_power_W", "pump2_power_W"):  # (plant-wide: the extra SHA's flow too)
+            np.testing.assert_array_equal(res[f], ref[f][:, :N], err_msg=f)
+    # the inputs reach the rated speed (aiding loads beyond it) and, the valve open against
+    # more than stall, frames with no flow drawn at all (the flow reverses)
+    vmax = np.array([d.requirement.speed_max_m_s for d in designs])
+    assert np.all(np.abs(res["v_m_s"]).max(axis=0) > vmax)
+    assert (res["flow_m3_s"] == 0.0).sum() > 50
