@@ -515,14 +515,13 @@ def _sha_groups(n):
 # -- SHA lanes: every SHA of a plant advanced together, one lane each ----------------------
 # With unlimited pumps, all chambers active and a mass (or bypass damping) on every piston,
 # the SHA sub-step is the same branch-free arithmetic for every actuator: written as a loop
-# over LANES lanes of a scratch buffer (row q of lane i at q*LANES + i, a layout the compiler
+# over L lanes of a scratch buffer (row q of lane i at q*L + i, a layout the compiler
 # can see does not alias) it is vectorised, 4 SHA per AVX register, the branches as selects.
 # IEEE square roots and divisions are exact in every lane, so each lane computes what
 # _sha_sub computes (bit-identical); the sub-step is then bound by the latency of one chain
 # (two square roots and a division) rather than by the instruction count of seven.
-LANES = 8
-# lane rows: state and sums (per frame), frame inputs and viscosity terms (per frame), and
-# constants (filled when the chamber configuration or the sub-step changes)
+# Lane rows (L lanes, the drive lanes' width): state and sums, frame inputs and viscosity
+# terms (per frame), constants (filled when the chamber configuration or the sub-step changes).
 (Q_X, Q_W, Q_EIN, Q_EHEAT, Q_EOUT, Q_FSUM, Q_XC, Q_FE, Q_C2T, Q_CR2, Q_C1DP, Q_KS, Q_KP, Q_AMAX,
  Q_IAP, Q_DPST, Q_B, Q_SBM, Q_CQR, Q_AP, Q_IALK) = range(21)
 NQ = 21
@@ -539,85 +538,85 @@ def _sha_lane_ok(work, j):
 def _sha_lanes_consts(params, work, k_spring, j0, cnt, dpst, lb):
     """The constant rows of the lanes of SHA ``j0 .. j0 + cnt - 1`` (unused lanes repeat the
     first SHA: finite values, results discarded)."""
-    for i in range(LANES):
+    for i in range(L):
         j = j0 + (i if i < cnt else 0)
-        lb[Q_KS * LANES + i] = k_spring[j]
-        lb[Q_KP * LANES + i] = params[P_KP, j]
-        lb[Q_AMAX * LANES + i] = params[P_AMAX, j]
-        lb[Q_IAP * LANES + i] = work[W_SIA, j]
-        lb[Q_DPST * LANES + i] = dpst
-        lb[Q_B * LANES + i] = work[W_SB, j]
-        lb[Q_SBM * LANES + i] = work[W_SBM, j]
-        lb[Q_CQR * LANES + i] = params[P_CQR, j]
-        lb[Q_AP * LANES + i] = params[P_AP, j]  # (the whole piston: every chamber active)
-        lb[Q_IALK * LANES + i] = params[P_IALK, j]
+        lb[Q_KS * L + i] = k_spring[j]
+        lb[Q_KP * L + i] = params[P_KP, j]
+        lb[Q_AMAX * L + i] = params[P_AMAX, j]
+        lb[Q_IAP * L + i] = work[W_SIA, j]
+        lb[Q_DPST * L + i] = dpst
+        lb[Q_B * L + i] = work[W_SB, j]
+        lb[Q_SBM * L + i] = work[W_SBM, j]
+        lb[Q_CQR * L + i] = params[P_CQR, j]
+        lb[Q_AP * L + i] = params[P_AP, j]  # (the whole piston: every chamber active)
+        lb[Q_IALK * L + i] = params[P_IALK, j]
 
 
 @njit(cache=True, error_model="numpy")
 def _sha_lanes(work, h, nsub, j0, cnt, dpst, lb):
-    """SHA ``j0 .. j0 + cnt - 1`` (``cnt ≤ LANES``; plain: both systems at the rated
+    """SHA ``j0 .. j0 + cnt - 1`` (``cnt ≤ L``; plain: both systems at the rated
     pressure rise ``dpst``, every chamber active, so the valve's whole opening meters)
     over the frame's ``nsub`` sub-steps in the lanes of ``lb``."""
-    for i in range(LANES):
+    for i in range(L):
         j = j0 + (i if i < cnt else 0)
         c2 = work[W_C2, j]
         cr = 2.0 * c2
-        lb[Q_X * LANES + i] = work[W_X, j]
-        lb[Q_W * LANES + i] = work[W_W, j]
-        lb[Q_EIN * LANES + i] = work[W_EIN, j]
-        lb[Q_EHEAT * LANES + i] = work[W_EHEAT, j]
-        lb[Q_EOUT * LANES + i] = work[W_EOUT, j]
-        lb[Q_FSUM * LANES + i] = work[W_FSUM, j]
-        lb[Q_XC * LANES + i] = work[W_XC, j]
-        lb[Q_FE * LANES + i] = work[W_FE, j]
-        lb[Q_C2T * LANES + i] = 2e4 * c2
-        lb[Q_CR2 * LANES + i] = cr * cr
-        lb[Q_C1DP * LANES + i] = work[W_C1, j] * dpst
+        lb[Q_X * L + i] = work[W_X, j]
+        lb[Q_W * L + i] = work[W_W, j]
+        lb[Q_EIN * L + i] = work[W_EIN, j]
+        lb[Q_EHEAT * L + i] = work[W_EHEAT, j]
+        lb[Q_EOUT * L + i] = work[W_EOUT, j]
+        lb[Q_FSUM * L + i] = work[W_FSUM, j]
+        lb[Q_XC * L + i] = work[W_XC, j]
+        lb[Q_FE * L + i] = work[W_FE, j]
+        lb[Q_C2T * L + i] = 2e4 * c2
+        lb[Q_CR2 * L + i] = cr * cr
+        lb[Q_C1DP * L + i] = work[W_C1, j] * dpst
     for _ in range(nsub):
-        for i in range(LANES):
+        for i in range(L):
             # _sha_sub, its branch with an active chamber, b != 0 and plain (there the
             # metering share is 1, |A| 1 = |A|; the sign as a select: dpst - (-t) = dpst + t)
-            x = lb[Q_X * LANES + i]
-            f = lb[Q_FE * LANES + i] + lb[Q_KS * LANES + i] * x
-            a = _clip(lb[Q_KP * LANES + i] * (lb[Q_XC * LANES + i] - x), lb[Q_AMAX * LANES + i])
-            iap = lb[Q_IAP * LANES + i]
+            x = lb[Q_X * L + i]
+            f = lb[Q_FE * L + i] + lb[Q_KS * L + i] * x
+            a = _clip(lb[Q_KP * L + i] * (lb[Q_XC * L + i] - x), lb[Q_AMAX * L + i])
+            iap = lb[Q_IAP * L + i]
             pos = a >= 0.0
-            t = f * iap - lb[Q_SBM * LANES + i] * lb[Q_W * LANES + i]
-            dp = lb[Q_DPST * LANES + i] - t if pos else lb[Q_DPST * LANES + i] + t
+            t = f * iap - lb[Q_SBM * L + i] * lb[Q_W * L + i]
+            dp = lb[Q_DPST * L + i] - t if pos else lb[Q_DPST * L + i] + t
             adp = abs(dp)
             am = abs(a)
             den = am * adp
-            laminar = lb[Q_C2T * LANES + i] > den and den > 0.0
-            kq = am * lb[Q_CQR * LANES + i] * iap
+            laminar = lb[Q_C2T * L + i] > den and den > 0.0
+            kq = am * lb[Q_CQR * L + i] * iap
             k2t = kq * kq
             k2l = k2t * den
             # (both edge regimes evaluated, one selected: no branch in the lanes)
-            el = 4.0 * k2l * adp * math.sqrt(den * den + lb[Q_CR2 * LANES + i])
+            el = 4.0 * k2l * adp * math.sqrt(den * den + lb[Q_CR2 * L + i])
             k2 = k2l if laminar else k2t
             e = el if laminar else 4.0 * k2t * adp
-            b = lb[Q_B * LANES + i]
+            b = lb[Q_B * L + i]
             dd = k2 * b + math.sqrt(k2 * k2 * b * b + e)
             v = (2.0 if pos else -2.0) * k2 * dp / dd
             v = v if dd > 0.0 else 0.0
-            q = v * lb[Q_AP * LANES + i]
+            q = v * lb[Q_AP * L + i]
             qs = abs(q) if dp >= 0.0 else 0.0
-            lf = 1.0 - am * lb[Q_IALK * LANES + i]
+            lf = 1.0 - am * lb[Q_IALK * L + i]
             lf = lf if lf > 0.0 else 0.0
-            qt = qs + lb[Q_C1DP * LANES + i] * lf
-            lb[Q_EIN * LANES + i] += lb[Q_DPST * LANES + i] * qt
-            lb[Q_EHEAT * LANES + i] += qt
-            lb[Q_EOUT * LANES + i] += f * v
-            lb[Q_FSUM * LANES + i] += f
-            lb[Q_X * LANES + i] = x + h * v
-            lb[Q_W * LANES + i] = v
+            qt = qs + lb[Q_C1DP * L + i] * lf
+            lb[Q_EIN * L + i] += lb[Q_DPST * L + i] * qt
+            lb[Q_EHEAT * L + i] += qt
+            lb[Q_EOUT * L + i] += f * v
+            lb[Q_FSUM * L + i] += f
+            lb[Q_X * L + i] = x + h * v
+            lb[Q_W * L + i] = v
     for i in range(cnt):
         j = j0 + i
-        work[W_X, j] = lb[Q_X * LANES + i]
-        work[W_W, j] = lb[Q_W * LANES + i]
-        work[W_EIN, j] = lb[Q_EIN * LANES + i]
-        work[W_EHEAT, j] = lb[Q_EHEAT * LANES + i]
-        work[W_EOUT, j] = lb[Q_EOUT * LANES + i]
-        work[W_FSUM, j] = lb[Q_FSUM * LANES + i]
+        work[W_X, j] = lb[Q_X * L + i]
+        work[W_W, j] = lb[Q_W * L + i]
+        work[W_EIN, j] = lb[Q_EIN * L + i]
+        work[W_EHEAT, j] = lb[Q_EHEAT * L + i]
+        work[W_EOUT, j] = lb[Q_EOUT * L + i]
+        work[W_FSUM, j] = lb[Q_FSUM * L + i]
 
 
 @njit(inline="always")
@@ -1333,7 +1332,7 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
     g1 = (jd - n_sha + L - 1) // L
     lane = np.empty((g1 * NB1 + (n - jd + L - 1) // L * NB2) * L)
     # scratch of the SHA lanes (one allocation per call, none per frame)
-    lbuf = np.empty(NQ * LANES * ((n_sha + LANES - 1) // LANES))
+    lbuf = np.empty(NQ * L * ((n_sha + L - 1) // L))
     lfill = True  # their constant rows are to be filled (first frame, configuration change)
     for k in range(m):
         for j in range(n):
@@ -1513,11 +1512,11 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
             for j in range(n_sha):
                 lanes = lanes and _sha_lane_ok(work, j)
             if lanes:
-                for j in range(0, n_sha, LANES):
-                    lb = lbuf[j * NQ:(j + LANES) * NQ]
+                for j in range(0, n_sha, L):
+                    lb = lbuf[j * NQ:(j + L) * NQ]
                     if lfill:
-                        _sha_lanes_consts(params, work, k_spring, j, min(LANES, n_sha - j), dnom, lb)
-                    _sha_lanes(work, h, nsub, j, min(LANES, n_sha - j), dnom, lb)
+                        _sha_lanes_consts(params, work, k_spring, j, min(L, n_sha - j), dnom, lb)
+                    _sha_lanes(work, h, nsub, j, min(L, n_sha - j), dnom, lb)
                 lfill = False
             n4, n3, n2, n1 = _sha_groups(0 if lanes else n_sha)
             j = 0
