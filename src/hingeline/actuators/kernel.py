@@ -15,6 +15,9 @@ a spring load ``k x`` is re-evaluated every sub-step):
   against ``h = 20 µs``). With a load mass ``m`` on the piston the load pressure
   ``p_L = (F + m (v⁺ − v)/h)/A_p`` is taken implicitly in the new speed ``v⁺`` (a
   quadratic solved in closed form), so the mass cannot make the sub-step unstable.
+  The edges' laminar factor ``λ = (1 + r²)^(-1/4)`` enters that quadratic as
+  ``λ² = a_m|Δp|/S``, ``S = √((a_m|Δp|)² + (2 p_cr A)²)``, the quadratic multiplied
+  through by ``S`` (the same root, two square roots and one division a sub-step).
 * EMA/EHA: motor speed by the trapezoidal rule with the proportional part of the speed
   controller and the viscous friction taken implicitly,
   ``J (ω⁺ − ω) = h (K_t i − T_L − B (ω + ω⁺)/2)``, ``i = K_P (b ω_ref − ω⁺) + z``,
@@ -1304,9 +1307,11 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
     ``R_WORK``), the user column ``order`` of each kernel actuator (``R_ORDER``; inputs are
     read and outputs written in user order) and the spring stiffness (``R_SPRING``).
     Independent actuators are interleaved so that they overlap in the CPU pipeline instead
-    of each waiting on its own serial chain: for the SHA the sub-steps are the outer loop
-    and the actuators the inner one; the EMA/EHA go ``L`` at a time through all the
-    sub-steps of a frame, one SIMD lane each (:func:`_drive_lanes`, :func:`_dual_lanes`).
+    of each waiting on its own serial chain: the SHA with unlimited pumps, and the EMA/EHA,
+    go ``L`` at a time through all the sub-steps of a frame, one SIMD lane each
+    (:func:`_sha_lanes`, :func:`_drive_lanes`, :func:`_dual_lanes`; a SHA that is not a
+    lane in scalar groups, :func:`_sha_sub`); with a finite pump the SHA share the supply's
+    pressure every sub-step, so there the sub-steps are the outer loop and the SHA the inner.
 
     Returns 0, or ``code + 4 k`` (code 1 x_cmd, 2 load, 3 T_amb) for the first
     non-finite input in frame ``k`` (nothing is advanced then).
@@ -1506,9 +1511,12 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
         sq1 = work[W_SQ1]  # (zeroed at reset and after each frame)
         if n_sha > 0 and not (lim1 or lim2):
             # unlimited pumps: the systems' pressures are frame constants and the SHA are
-            # independent within a frame, so they go in groups through all the sub-steps with
-            # their state in registers (the same arithmetic as the loop below)
-            lanes = plain
+            # independent within a frame, so they go through all the sub-steps as lanes or in
+            # scalar groups with their state in registers (the same arithmetic as the loop
+            # below). The lanes' sub-step is one chain of two roots and a division for all of
+            # them (both edge regimes evaluated): one or two SHA go faster in a scalar group
+            # (7 mixed actuators with 2 SHA: 0.43 s a 40-min mission against 0.47 s as lanes)
+            lanes = plain and n_sha >= 3
             for j in range(n_sha):
                 lanes = lanes and _sha_lane_ok(work, j)
             if lanes:
