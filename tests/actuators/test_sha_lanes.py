@@ -1,9 +1,9 @@
 """The SHA lanes (kernel._sha_lanes): an actuator's outputs do not depend on the path it runs
 through. Ten SHA with a mass on the piston (two groups of lanes, the second padded) take the
-lanes; beside a massless SHA, which sends the whole plant through the scalar groups
-(kernel._sha_sub), the same ten must give the same numbers bit for bit: steps that saturate
-the valve, loads up to 1.2 stall (beyond stall the flow reverses), cold oil (laminar edges)
-and warm, simplex and tandem."""
+lanes; beside a massless SHA, which sends the whole plant through run()'s per-sub-step SHA
+loop (the general path, also that of finite pumps), the same ten must give the same numbers
+bit for bit: steps that saturate the valve, loads up to 1.2 stall (beyond stall the flow
+reverses), cold oil (laminar edges) and warm, simplex and tandem."""
 
 from __future__ import annotations
 

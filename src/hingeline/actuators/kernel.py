@@ -345,184 +345,15 @@ def _sha_config(params, work, state, j, h):
         work[W_SB, j] = mass / h + c
 
 
-@njit(inline="always")
-def _sha_load(params, work, k_spring, h, j, d1, d2, plain):
-    """State tuple and per-frame constants of SHA ``j`` for :func:`_sha_sub` when both
-    systems' pressures are frame constants (unlimited pumps): ``d1``, ``d2`` their rises
-    over the tank, ``plain`` as in run(). The products of frame constants are those the
-    sub-step formed, in the same order (same values)."""
-    st = (work[W_X, j], work[W_W, j], work[W_EIN, j], work[W_EHEAT, j], work[W_EOUT, j],
-          work[W_FSUM, j], work[W_SQ1, j])
-    d12 = d1 - d2
-    dpst = d2 + work[W_SW1, j] * d12
-    c1 = work[W_C1, j]
-    c2 = work[W_C2, j]
-    cr = 2.0 * c2
-    p = (work[W_XC, j], work[W_FE, j], k_spring[j], params[P_KP, j], params[P_AMAX, j],
-         work[W_SIA, j], dpst, work[W_SB, j], work[W_SBM, j], work[W_SKA, j], 2e4 * c2, cr,
-         cr * cr, params[P_CQR, j], params[P_AP, j] * work[W_SKA, j], params[P_IALK, j], c1 * dpst, plain,
-         c1 * d1, c1 * d2, work[W_SL1, j], work[W_SL2, j], work[W_SF1, j], d2, d12,
-         params[P_MASS, j] / h, h)
-    return st, p
-
-
-@njit(inline="always")
-def _sha_sub(s, p):
-    """One SHA sub-step with the systems' pressures constant over the frame (see the
-    general loop in run(), of which this is the same arithmetic): state ``s`` → new state."""
-    x, w, ein, eheat, eout, fsum, sq1 = s
-    (xc, fe, ks, kp, amax, iap, dpst, b, sbm, ska, c2t, cr, cr2, cqr, ap, ialk, c1dp, plain,
-     c1d1, c1d2, sl1, sl2, fs, d2, d12, mh, h) = p
-    f = fe + ks * x
-    a = _clip(kp * (xc - x), amax)
-    if iap == 0.0:
-        # no chamber active: the bypass orifices damp the free rod (implicit)
-        v = (mh * w - f) / b
-        w = v
-        qs = 0.0
-    else:
-        pl = f * iap
-        if b == 0.0:
-            dp = dpst - pl if a >= 0.0 else dpst + pl
-            sgn = 1.0
-        else:
-            sgn = 1.0 if a >= 0.0 else -1.0
-            dp = dpst - sgn * (pl - sbm * w)
-        adp = abs(dp)
-        am = abs(a) * ska
-        den = am * adp
-        laminar = c2t > den and den > 0.0
-        if b == 0.0:
-            lam = 1.0
-            if laminar:
-                r = cr / den
-                lam = 1.0 / math.sqrt(math.sqrt(1.0 + r * r))
-            sq = cqr * math.sqrt(adp) * lam
-            q = a * ska * sq if dp >= 0.0 else -a * ska * sq
-            v = q * iap
-        else:
-            kq = am * cqr * iap
-            k2 = kq * kq
-            e = 4.0 * k2 * adp
-            if laminar:
-                k2 = k2 * den
-                e = 4.0 * k2 * adp * math.sqrt(den * den + cr2)
-            den = k2 * b + math.sqrt(k2 * k2 * b * b + e)
-            v = sgn * 2.0 * k2 * dp / den if den > 0.0 else 0.0
-            q = v * ap
-            w = v
-        qs = abs(q) if dp >= 0.0 else 0.0
-    lf = 1.0 - abs(a) * ialk
-    lf = lf if lf > 0.0 else 0.0
-    if plain:
-        qt = qs + c1dp * lf
-        ein += dpst * qt
-        eheat += qt
-    else:
-        ql1 = c1d1 * lf * sl1
-        ql2 = c1d2 * lf * sl2
-        q1 = qs * fs + ql1
-        qt = qs + ql1 + ql2
-        ein += d2 * qt + d12 * q1
-        eheat += qt
-        sq1 += q1
-    eout += f * v
-    fsum += f
-    return x + h * v, w, ein, eheat, eout, fsum, sq1
-
-
-@njit(inline="always")
-def _sha_store(work, j, st):
-    work[W_X, j] = st[0]
-    work[W_W, j] = st[1]
-    work[W_EIN, j] = st[2]
-    work[W_EHEAT, j] = st[3]
-    work[W_EOUT, j] = st[4]
-    work[W_FSUM, j] = st[5]
-    work[W_SQ1, j] = st[6]
-
-
-# SHA groups (unlimited supply): up to four actuators through all the frame's sub-steps with
-# their state in registers, compiled once each and called (as the dual-channel groups)
-@njit(cache=True)
-def _shas1(params, work, k_spring, h, nsub, j, d1, d2, plain):
-    a, pa = _sha_load(params, work, k_spring, h, j, d1, d2, plain)
-    for _ in range(nsub):
-        a = _sha_sub(a, pa)
-    _sha_store(work, j, a)
-
-
-@njit(cache=True)
-def _shas2(params, work, k_spring, h, nsub, j, d1, d2, plain):
-    a, pa = _sha_load(params, work, k_spring, h, j, d1, d2, plain)
-    b, pb = _sha_load(params, work, k_spring, h, j + 1, d1, d2, plain)
-    for _ in range(nsub):
-        a = _sha_sub(a, pa)
-        b = _sha_sub(b, pb)
-    _sha_store(work, j, a)
-    _sha_store(work, j + 1, b)
-
-
-@njit(cache=True)
-def _shas3(params, work, k_spring, h, nsub, j, d1, d2, plain):
-    a, pa = _sha_load(params, work, k_spring, h, j, d1, d2, plain)
-    b, pb = _sha_load(params, work, k_spring, h, j + 1, d1, d2, plain)
-    c, pc = _sha_load(params, work, k_spring, h, j + 2, d1, d2, plain)
-    for _ in range(nsub):
-        a = _sha_sub(a, pa)
-        b = _sha_sub(b, pb)
-        c = _sha_sub(c, pc)
-    _sha_store(work, j, a)
-    _sha_store(work, j + 1, b)
-    _sha_store(work, j + 2, c)
-
-
-@njit(cache=True)
-def _shas4(params, work, k_spring, h, nsub, j, d1, d2, plain):
-    a, pa = _sha_load(params, work, k_spring, h, j, d1, d2, plain)
-    b, pb = _sha_load(params, work, k_spring, h, j + 1, d1, d2, plain)
-    c, pc = _sha_load(params, work, k_spring, h, j + 2, d1, d2, plain)
-    e, pe = _sha_load(params, work, k_spring, h, j + 3, d1, d2, plain)
-    for _ in range(nsub):
-        a = _sha_sub(a, pa)
-        b = _sha_sub(b, pb)
-        c = _sha_sub(c, pc)
-        e = _sha_sub(e, pe)
-    _sha_store(work, j, a)
-    _sha_store(work, j + 1, b)
-    _sha_store(work, j + 2, c)
-    _sha_store(work, j + 3, e)
-
-
-@njit(inline="always")
-def _sha_groups(n):
-    """``n`` SHA as ``(n4, n3, n2, n1)`` groups of four, three, two and one: no SHA alone
-    and no pair when it can be avoided (a group needs three chains to hide its latency)."""
-    n4, r = n // 4, n % 4
-    n3 = n2 = n1 = 0
-    if r == 3:
-        n3 = 1
-    elif r == 2:
-        if n4 > 0:
-            n4, n3 = n4 - 1, 2
-        else:
-            n2 = 1
-    elif r == 1:
-        if n4 > 0:
-            n4, n3, n2 = n4 - 1, 1, 1
-        else:
-            n1 = 1
-    return n4, n3, n2, n1
-
-
 # -- SHA lanes: every SHA of a plant advanced together, one lane each ----------------------
 # With unlimited pumps, all chambers active and a mass (or bypass damping) on every piston,
 # the SHA sub-step is the same branch-free arithmetic for every actuator: written as a loop
 # over L lanes of a scratch buffer (row q of lane i at q*L + i, a layout the compiler
 # can see does not alias) it is vectorised, 4 SHA per AVX register, the branches as selects.
-# IEEE square roots and divisions are exact in every lane, so each lane computes what
-# _sha_sub computes (bit-identical); the sub-step is then bound by the latency of one chain
-# (two square roots and a division) rather than by the instruction count of seven.
+# IEEE square roots and divisions are exact in every lane, so each lane computes what the
+# per-sub-step loop of run() computes (bit-identical); the sub-step is then bound by the
+# latency of one chain (two square roots and a division), not by the instruction count of
+# seven SHA (in scalar groups with their state in registers they were no faster than that loop).
 # Lane rows (L lanes, the drive lanes' width): state and sums, frame inputs and viscosity
 # terms (per frame), constants (filled when the chamber configuration or the sub-step changes).
 (Q_X, Q_W, Q_EIN, Q_EHEAT, Q_EOUT, Q_FSUM, Q_XC, Q_FE, Q_C2T, Q_CR2, Q_C1DP, Q_KS, Q_KP, Q_AMAX,
@@ -532,8 +363,8 @@ NQ = 21
 
 @njit(inline="always")
 def _sha_lane_ok(work, j):
-    """Whether SHA ``j`` takes the lane path (a chamber active, a mass or damping on the
-    piston: the branch of _sha_sub the lanes compute)."""
+    """Whether SHA ``j`` can be a lane (a chamber active, a mass or damping on the piston:
+    the branch of run()'s SHA sub-step the lanes compute)."""
     return work[W_SIA, j] != 0.0 and work[W_SB, j] != 0.0
 
 
@@ -577,7 +408,7 @@ def _sha_lanes(work, h, nsub, j0, cnt, dpst, lb):
         lb[Q_C1DP * L + i] = work[W_C1, j] * dpst
     for _ in range(nsub):
         for i in range(L):
-            # _sha_sub, its branch with an active chamber, b != 0 and plain (there the
+            # run()'s SHA sub-step, its branch with an active chamber, b != 0 and plain (the
             # metering share is 1, |A| 1 = |A|; the sign as a select: dpst - (-t) = dpst + t)
             x = lb[Q_X * L + i]
             f = lb[Q_FE * L + i] + lb[Q_KS * L + i] * x
@@ -1307,11 +1138,11 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
     ``R_WORK``), the user column ``order`` of each kernel actuator (``R_ORDER``; inputs are
     read and outputs written in user order) and the spring stiffness (``R_SPRING``).
     Independent actuators are interleaved so that they overlap in the CPU pipeline instead
-    of each waiting on its own serial chain: the SHA with unlimited pumps, and the EMA/EHA,
-    go ``L`` at a time through all the sub-steps of a frame, one SIMD lane each
-    (:func:`_sha_lanes`, :func:`_drive_lanes`, :func:`_dual_lanes`; a SHA that is not a
-    lane in scalar groups, :func:`_sha_sub`); with a finite pump the SHA share the supply's
-    pressure every sub-step, so there the sub-steps are the outer loop and the SHA the inner.
+    of each waiting on its own serial chain: three or more SHA with unlimited pumps and
+    every chamber active, and the EMA/EHA, go ``L`` at a time through all the sub-steps of
+    a frame, one SIMD lane each (:func:`_sha_lanes`, :func:`_drive_lanes`,
+    :func:`_dual_lanes`); otherwise (a finite pump, whose pressure the SHA share every
+    sub-step; a chamber in bypass) the sub-steps are the outer loop and the SHA the inner.
 
     Returns 0, or ``code + 4 k`` (code 1 x_cmd, 2 load, 3 T_amb) for the first
     non-finite input in frame ``k`` (nothing is advanced then).
@@ -1509,14 +1340,15 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
         sbm = work[W_SBM]
         sbb = work[W_SB]
         sq1 = work[W_SQ1]  # (zeroed at reset and after each frame)
-        if n_sha > 0 and not (lim1 or lim2):
-            # unlimited pumps: the systems' pressures are frame constants and the SHA are
-            # independent within a frame, so they go through all the sub-steps as lanes or in
-            # scalar groups with their state in registers (the same arithmetic as the loop
-            # below). The lanes' sub-step is one chain of two roots and a division for all of
-            # them (both edge regimes evaluated): one or two SHA go faster in a scalar group
-            # (7 mixed actuators with 2 SHA: 0.43 s a 40-min mission against 0.47 s as lanes)
-            lanes = plain and n_sha >= 3
+        lanes = False
+        if n_sha >= 3 and plain:
+            # unlimited pumps, every chamber active: the systems' pressures are frame
+            # constants and the SHA independent within a frame, so they go through all the
+            # sub-steps as lanes (the same arithmetic as the loop below). The lanes' sub-step
+            # is one chain of two roots and a division for all of them (both edge regimes
+            # evaluated): one or two SHA go faster through the loop below (7 mixed actuators
+            # with 2 SHA: 0.43 s a 40-min mission against 0.47 s as lanes)
+            lanes = True
             for j in range(n_sha):
                 lanes = lanes and _sha_lane_ok(work, j)
             if lanes:
@@ -1526,21 +1358,7 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                         _sha_lanes_consts(params, work, k_spring, j, min(L, n_sha - j), dnom, lb)
                     _sha_lanes(work, h, nsub, j, min(L, n_sha - j), dnom, lb)
                 lfill = False
-            n4, n3, n2, n1 = _sha_groups(0 if lanes else n_sha)
-            j = 0
-            for _ in range(n4):
-                _shas4(params, work, k_spring, h, nsub, j, dnom, dnom, plain)
-                j += 4
-            for _ in range(n3):
-                _shas3(params, work, k_spring, h, nsub, j, dnom, dnom, plain)
-                j += 3
-            for _ in range(n2):
-                _shas2(params, work, k_spring, h, nsub, j, dnom, dnom, plain)
-                j += 2
-            for _ in range(n1):
-                _shas1(params, work, k_spring, h, nsub, j, dnom, dnom, plain)
-                j += 1
-        for _ in range(nsub if (lim1 or lim2) else 0):
+        for _ in range(0 if lanes else nsub):
             qd = 0.0
             dqd = 0.0
             qd2 = 0.0
