@@ -294,3 +294,14 @@ def test_streamed_log_checked_for_finite_values_and_where_the_plant_engaged(tmp_
     bad.to_parquet(src, index=False)
     with pytest.raises(HingelineError, match=r"'rudder.cmd_rad' has a missing or non-finite value at row 200$"):
         read_recording(src)
+
+
+def test_designs_dealt_to_workers_by_plant_cost():
+    """Costliest first, each to the least loaded worker (ties: fewer designs)."""
+    from hingeline.replay import _groups
+
+    assert _groups([0.6, 0.6, 1.2, 0.6], 2) == [[2, 3], [0, 1]]
+    assert _groups([0.6, 0.5, 1.3, 0.6], 2) == [[2], [0, 1, 3]]
+    assert _groups([1.0, 0.9, 0.8, 0.7], 2) == [[0, 3], [1, 2]]
+    assert _groups([0.0, 0.0, 0.0], 2) == [[0, 2], [1]]
+    assert _groups([1.0], 2) == [[0]]

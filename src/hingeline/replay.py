@@ -236,13 +236,14 @@ def _replay_all(rec: Recording, designs, *, drive="auto", write_log=True, start=
         bay_curve = _stream(rec, runs, drive, write_log, bay_recomputed, step)
         return bay_curve, [r.finish(rec, drive, substep_s, bay_recomputed) for r in runs]
 
-    groups = _groups(len(designs), _jobs(jobs, [a for a, _ in designs]))
-    if len(groups) > 1:
+    n_jobs = _jobs(jobs, [a for a, _ in designs])
+    if n_jobs > 1:
         from .forked import run_forked
 
-        _load_kernels(rec, designs, substep_s)  # once here, not once per worker
+        groups = _groups(_load_kernels(rec, designs, substep_s), n_jobs)  # (loaded once here, not per worker)
         parts = run_forked(replay_group, groups)
     else:
+        groups = [list(range(len(designs)))]
         parts = [replay_group(groups[0])]
     results: list = [None] * len(designs)
     for g, (_, res) in zip(groups, parts, strict=True):
@@ -303,26 +304,51 @@ def _jobs(jobs, archs) -> int:
     return want
 
 
-def _groups(n: int, jobs: int) -> list[list[int]]:
-    """Designs ``0 … n−1`` dealt to ``jobs`` groups in turn (their plants cost about the same)."""
-    return [list(range(g, n, jobs)) for g in range(min(jobs, n))] or [[]]
+def _groups(costs: Sequence[float], jobs: int) -> list[list[int]]:
+    """The designs (their plants' ``costs``) dealt to ``jobs`` groups: the costliest first,
+    each to the group with the least so far, on a tie the one with fewer designs (the SHA's
+    plant costs about two EMA/EHA's)."""
+    load = [0.0] * min(jobs, len(costs))
+    groups: list[list[int]] = [[] for _ in load]
+    for i in sorted(range(len(costs)), key=lambda i: -costs[i]):
+        g = min(range(len(load)), key=lambda g: (load[g], len(groups[g])))
+        groups[g].append(i)
+        load[g] += costs[i]
+    return [sorted(g) for g in groups if g]
 
 
-def _load_kernels(rec: Recording, designs, substep_s) -> None:
+#: Frames at rest each design's plant flies before the workers are forked: its cost per
+#: frame, which deals the designs to the workers (≈ 1 ms for an SHA).
+_PROBE_FRAMES = 500
+
+
+def _load_kernels(rec: Recording, designs, substep_s) -> list[float]:
     """Load the compiled plant and summary kernels (numba's target and cache) in this
-    process before forking, so that every worker inherits them instead of loading its own."""
+    process before forking, so that every worker inherits them instead of loading its own;
+    return each design's plant cost (wall time of :data:`_PROBE_FRAMES` frames at rest, best
+    of 3)."""
     from .actuators import Plant
 
     nsurf = len(SURFACE_IDS)
+    z = np.zeros((_PROBE_FRAMES, nsurf))
+    t_amb = np.full((_PROBE_FRAMES, 1), 288.15)
+    costs = []
     for a, _ in designs:
-        if not a.is_ideal:
-            p = Plant(list(a.designs), stops_m=[s.travel_m for s in surfaces()], hydraulic=a.hydraulic)
-            z = np.zeros((1, nsurf))
-            p.simulate(rec.dt_s, z, z, np.full((1, 1), 288.15), substep_s=substep_s)
-            break
+        if a.is_ideal:
+            costs.append(0.0)
+            continue
+        p = Plant(list(a.designs), stops_m=[s.travel_m for s in surfaces()], hydraulic=a.hydraulic)
+        p.simulate(rec.dt_s, z[:1], z[:1], t_amb[:1], substep_s=substep_s)  # (the first call loads)
+        best = math.inf
+        for _ in range(3):  # (the best of 3: a busy machine's noise)
+            t0 = time.perf_counter()
+            p.simulate(rec.dt_s, z, z, t_amb, substep_s=substep_s)
+            best = min(best, time.perf_counter() - t0)
+        costs.append(best)
     z = np.zeros((1, nsurf))
     _surface_stats(np.zeros((len(SURFACE_STATS), nsurf)), z, z, z, z, z, z, z)
     _supply_totals(np.zeros(5), *(np.zeros(1),) * 4)
+    return costs
 
 
 def _drive(rec: Recording, drive: str) -> str:
