@@ -220,7 +220,9 @@ def _read_streamed(p: Path, dt_s) -> Recording | None:
 def _batches(f, cols, rows: int = CHUNK_ROWS):
     """``(first row, {column: numpy array})`` of a ParquetFile's columns, ``rows`` at a time."""
     k = 0
-    for batch in f.iter_batches(batch_size=rows, columns=cols):
+    # One thread: a chunk's columns decode in ≈ 10 ms, and a replay's workers already keep
+    # the cores busy (Arrow's pool there doubled their system time).
+    for batch in f.iter_batches(batch_size=rows, columns=cols, use_threads=False):
         yield k, {c: batch.column(i).to_numpy(zero_copy_only=False) for i, c in enumerate(batch.schema.names)}
         k += batch.num_rows
 
