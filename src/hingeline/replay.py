@@ -306,8 +306,7 @@ def _jobs(jobs, archs) -> int:
 
 def _groups(costs: Sequence[float], jobs: int) -> list[list[int]]:
     """The designs (their plants' ``costs``) dealt to ``jobs`` groups: the costliest first,
-    each to the group with the least so far, on a tie the one with fewer designs (the SHA's
-    plant costs about two EMA/EHA's)."""
+    each to the group with the least so far, on a tie the one with fewer designs."""
     load = [0.0] * min(jobs, len(costs))
     groups: list[list[int]] = [[] for _ in load]
     for i in sorted(range(len(costs)), key=lambda i: -costs[i]):
