@@ -23,6 +23,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 
 from ..errors import HingelineError
+from ..forked import can_fork
 from ..logs import LOG_NAME
 from ..paths import jsbsim_root
 from ..units import KG_TO_LB
@@ -242,11 +243,8 @@ def pool_context(isolate: bool = False):
     isolation, which needs ``max_tasks_per_child`` — ``spawn``.
     """
     import multiprocessing as mp
-    import sys
-    import threading
 
-    if (not isolate and sys.platform.startswith("linux") and threading.active_count() == 1
-            and "fork" in mp.get_all_start_methods()):
+    if not isolate and can_fork() and "fork" in mp.get_all_start_methods():
         return mp.get_context("fork")
     return mp.get_context("spawn")
 
