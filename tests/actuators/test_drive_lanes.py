@@ -19,21 +19,13 @@ DT = 0.01
 N = 9
 
 
-def inputs(n_frames, stall_N):
-    """Commands (steps and sines, each actuator its own) and loads up to 1.2 stall."""
-    t = np.arange(n_frames)[:, None] * DT
-    k = np.arange(N)[None, :]
-    cmd = 0.02 * np.sin(2 * np.pi * (0.5 + 0.3 * k) * t + k) + 0.03 * ((t * (1 + k)) % 1.0 > 0.5)
-    load = stall_N * (0.2 + 0.1 * k) * np.sin(2 * np.pi * 0.2 * t + 2 * k)
-    load[:, 1] = 0.0  # a zero load takes the general path (the sign of F + 0 x)
-    return cmd, load
-
-
 @pytest.mark.parametrize("tech,channels", [("ema", 1), ("eha", 1), ("ema", 2), ("eha", 2)])
-def test_each_lane_is_the_actuator_alone(design, tech, channels):
+def test_each_lane_is_the_actuator_alone(design, lane_inputs, tech, channels):
     sids = [SURFACE_IDS[i % len(SURFACE_IDS)] for i in range(N)]
     designs = [design(tech, s, channels=channels) for s in sids]
-    cmd, load = inputs(300, np.array([d.requirement.stall_load_N for d in designs]))
+    # commands and loads up to 1.2 stall; a zero load takes the general path (the sign of F + 0 x)
+    cmd, load = lane_inputs(300, np.array([d.requirement.stall_load_N for d in designs]), 0.02, 0.03, 0.2, DT)
+    load[:, 1] = 0.0
     spring = np.zeros(N)
     spring[4] = 2e6  # the first group's lanes through the general path
     together = Plant(designs, substep_s=5e-4)

@@ -20,22 +20,14 @@ DT = 0.01
 N = 10
 
 
-def inputs(n_frames, stall_N):
-    """Commands (steps and sines, each actuator its own) and loads up to 1.2 stall."""
-    t = np.arange(n_frames)[:, None] * DT
-    k = np.arange(N)[None, :]
-    cmd = 0.01 * np.sin(2 * np.pi * (0.5 + 0.3 * k) * t + k) + 0.02 * ((t * (1 + k)) % 1.0 > 0.5)
-    load = stall_N * (0.3 + 0.1 * k) * np.sin(2 * np.pi * 0.2 * t + 2 * k)
-    return cmd, load
-
-
 @pytest.mark.parametrize("temp_K", [233.15, 313.15])
 @pytest.mark.parametrize("channels", [1, 2])
-def test_each_lane_is_the_scalar_sub_step(design, channels, temp_K):
+def test_each_lane_is_the_scalar_sub_step(design, lane_inputs, channels, temp_K):
     sids = [SURFACE_IDS[i % len(SURFACE_IDS)] for i in range(N)]
     designs = [design("sha", s, channels=channels) for s in sids]
     assert all(d.requirement.load_mass_kg > 0.0 for d in designs)
-    cmd, load = inputs(300, np.array([d.requirement.stall_load_N for d in designs]))
+    # commands and loads up to 1.2 stall (beyond stall the flow reverses)
+    cmd, load = lane_inputs(300, np.array([d.requirement.stall_load_N for d in designs]), 0.01, 0.02, 0.3, DT)
     lanes = Plant(designs, substep_s=5e-4)
     lanes.reset(temp_K=np.full(N, temp_K))
     res = lanes.simulate(DT, cmd, load, temp_K)
