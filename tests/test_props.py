@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import threading
 import warnings
 import xml.etree.ElementTree as ET
 
+import jsbsim
 import numpy as np
 import pytest
 from numba import njit
@@ -14,7 +16,7 @@ from hingeline.cosim import _read_nodes, fly
 from hingeline.fdm import late_throw_reason, load_fdm, quiet_stdout
 from hingeline.logs import read_log
 from hingeline.paths import resolve_script
-from hingeline.props import exec_runner, node_table, set_double
+from hingeline.props import exec_runner, gil_free_logging, node_table, set_double
 from hingeline.sweep import grid, run_sweep
 
 
@@ -163,15 +165,22 @@ def test_trims_after_the_first_frame_keep_the_binding(tmp_path):
     assert f.status == "trim-failed" and "t = 0.3" in f.message
 
 
-def test_jsbsim_messages_print_the_same_from_the_compiled_loop(tmp_path, capfd, monkeypatch):
-    """A script event's notify after the first frame, printed by JSBSim through the
-    binding's logger while the compiled loop runs, reaches stdout as on the binding."""
+def _notify_script(tmp_path):
+    """The doublet with a script event whose notify JSBSim prints at 0.5 s, mid-batch."""
     tree = ET.parse(resolve_script("doublet"))
     ev = ET.SubElement(tree.getroot().find("run"), "event", {"name": "halfway"})
     ET.SubElement(ev, "condition").text = " simulation/sim-time-sec ge 0.5 "
     ET.SubElement(ET.SubElement(ev, "notify"), "property").text = "velocities/mach"
     script = tmp_path / "notify.xml"
     tree.write(script)
+    return script
+
+
+def test_jsbsim_messages_print_the_same_from_the_compiled_loop(tmp_path, capfd, monkeypatch):
+    """A script event's notify after the first frame, printed by JSBSim through the
+    binding's logger while the compiled loop runs (the GIL released), reaches stdout as on
+    the binding."""
+    script = _notify_script(tmp_path)
     out = []
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -183,3 +192,77 @@ def test_jsbsim_messages_print_the_same_from_the_compiled_loop(tmp_path, capfd, 
     msg = [o[o.index("halfway"):] for o in out]
     assert "velocities/mach = 0.8" in msg[0]
     assert msg[0] == msg[1]
+
+
+class _Recorder(jsbsim.FGLogger):
+    """A Python logger that keeps every call, as a user's logger would."""
+
+    def __init__(self):
+        self.calls = []
+
+    def set_level(self, level):
+        super().set_level(level)
+        self.calls.append(("level", int(level)))
+
+    def file_location(self, filename, line):
+        self.calls.append(("file", filename, line))
+
+    def message(self, message):
+        self.calls.append(("message", message))
+
+    def format(self, format):
+        self.calls.append(("format", int(format)))
+
+    def flush(self):
+        self.calls.append(("flush",))
+
+
+def test_a_python_logger_gets_the_same_calls_from_the_gil_free_batches(tmp_path, monkeypatch):
+    """The batches release the GIL; JSBSim's logging calls reach a Python logger through
+    :class:`GilFreeLogging`'s callbacks, which take it: the logger sees the same calls, in
+    the same order, as on the binding, and the callbacks did carry them."""
+    if exec_runner(load_fdm("doublet")[0]) is None or gil_free_logging() is None:
+        pytest.skip("compiled Run() or the GIL-free logger not verified for this JSBSim build")
+    assert cosim._batch.targetoptions.get("nogil") is True
+    script = _notify_script(tmp_path)
+    seen, forwarded = [], []
+    try:
+        for binding in ("0", "1"):
+            monkeypatch.setenv("HINGELINE_PROPERTY_BINDING", binding)
+            rec = _Recorder()
+            jsbsim.set_logger(rec)
+            shim = gil_free_logging()
+            before = shim.calls
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                assert fly(str(script), "eha").ok
+            seen.append(rec.calls)
+            forwarded.append(shim.calls - before)
+    finally:
+        jsbsim.set_logger(jsbsim.DefaultLogger())
+    first = [next(i for i, c in enumerate(calls) if c[0] == "message" and "halfway" in c[1]) for calls in seen]
+    assert seen[0][first[0]:] == seen[1][first[1]:]
+    assert any("velocities/mach" in c[1] for c in seen[0][first[0]:] if c[0] == "message")
+    assert forwarded[0] > 0 and forwarded[1] == 0  # compiled: through the callbacks; binding: not
+
+
+def test_a_flight_in_another_thread_logs_through_jsbsims_console(tmp_path, capfd):
+    """A thread other than the binding's keeps JSBSim's C++ console logger (no Python): the
+    GIL-free batches need no callbacks there, and the notify reaches file descriptor 1."""
+    script = _notify_script(tmp_path)
+    box = []
+
+    def flight():
+        box.append(gil_free_logging())
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            box.append(fly(str(script), "eha").ok)
+
+    t = threading.Thread(target=flight)
+    t.start()
+    t.join()
+    if box[0] is not None:
+        assert box[0].obj is None  # FGLogConsole: nothing to patch
+    assert box[1] is True
+    out = capfd.readouterr().out
+    assert "velocities/mach = 0.8" in out[out.index("halfway"):]

@@ -66,7 +66,7 @@ from .fdm import late_throw_reason, load_fdm, quiet_stdout, script_end_time
 from .linkage import deflection_rad_jit, rod_load_N_jit, rod_position_m, rod_position_m_jit
 from .logs import ChunkedLogWriter
 from .paths import script_aircraft
-from .props import exec_runner, get_double, node_table, run_exec, set_double
+from .props import exec_runner, get_double, gil_free_logging, node_table, run_exec, set_double
 from .records import (
     SOURCE_FIELDS,
     SOURCE_MAIN,
@@ -488,9 +488,9 @@ def _batch_done(ctl, fst, log_every, logbuf, bar):
     return -1
 
 
-@njit(cache=True)
-def _batch(runner, fns, p_in, p_st, p_pos, p_time, dt, cst, wrk, plant, ctx, n_sha, nsub, buf, pb,
-           logbuf, scratch, ctl, fst, log_every, stop_frame, bar, run_first):
+@njit(cache=True, inline="always")
+def _batch_frames(runner, fns, p_in, p_st, p_pos, p_time, dt, cst, wrk, plant, ctx, n_sha, nsub, buf, pb,
+                  logbuf, scratch, ctl, fst, log_every, stop_frame, bar, run_first):
     """Frames in one compiled call: (``FGFDMExec::Run()``, the reads and the check, unless
     ``run_first`` is false: this frame was run, read and checked before) the frame with the
     plant (:func:`_frame_plant_io`; ``plant`` true) or on JSBSim's built-in actuators
@@ -516,6 +516,25 @@ def _batch(runner, fns, p_in, p_st, p_pos, p_time, dt, cst, wrk, plant, ctx, n_s
         why = _batch_next(runner, fns, p_st, p_time, cst, wrk, ctl, fst, log_every, stop_frame)
         if why >= 0:
             return why
+
+
+@njit(cache=True, nogil=True)
+def _batch(runner, fns, p_in, p_st, p_pos, p_time, dt, cst, wrk, plant, ctx, n_sha, nsub, buf, pb,
+           logbuf, scratch, ctl, fst, log_every, stop_frame, bar, run_first):
+    """:func:`_batch_frames` with the GIL released: the log writer's thread (and any other)
+    runs meanwhile. Only while JSBSim's logger is safe without the GIL
+    (:class:`hingeline.props.GilFreeLogging`)."""
+    return _batch_frames(runner, fns, p_in, p_st, p_pos, p_time, dt, cst, wrk, plant, ctx, n_sha, nsub, buf,
+                         pb, logbuf, scratch, ctl, fst, log_every, stop_frame, bar, run_first)
+
+
+@njit(cache=True)
+def _batch_gil(runner, fns, p_in, p_st, p_pos, p_time, dt, cst, wrk, plant, ctx, n_sha, nsub, buf, pb,
+               logbuf, scratch, ctl, fst, log_every, stop_frame, bar, run_first):
+    """:func:`_batch_frames` holding the GIL (a logger :func:`hingeline.props.gil_free_logging`
+    cannot make safe)."""
+    return _batch_frames(runner, fns, p_in, p_st, p_pos, p_time, dt, cst, wrk, plant, ctx, n_sha, nsub, buf,
+                         pb, logbuf, scratch, ctl, fst, log_every, stop_frame, bar, run_first)
 
 
 class _Failure(Exception):
@@ -709,6 +728,10 @@ def _fly_frames(fdm, io: _Properties, plant, arm, dt, log_every, writer, bay, cs
         if tab is not None and keep is None and late_throw_reason(io.path, fdm.get_property_manager()) is None:
             runner = exec_runner(fdm)
         if runner is not None:
+            # JSBSim's messages while a batch runs: through a logger safe without the GIL
+            # (the batch then releases it), else the batch holds it
+            logging = gil_free_logging()
+            batch = _batch if logging is not None else _batch_gil
             p_time = tab.groups["time"]
             rptr = np.array([runner.fn, runner.exe], dtype=np.intp)
             ctl = np.zeros(3, dtype=np.int64)
@@ -770,14 +793,20 @@ def _fly_frames(fdm, io: _Properties, plant, arm, dt, log_every, writer, bay, cs
                 run_first = False
                 while True:
                     stop = min(fail_frame, frames + BATCH_MAX_FRAMES)
-                    if engaged:
-                        why = _batch(rptr, fns, p_in, p_st, p_pos, p_time, dt_k, cst, wrk, True, ctx, n_sha,
-                                     nsub, buf, pb_ideal, writer.buf, scratch, ctl, fst, log_every, stop,
-                                     bar is not None, run_first)
-                    else:
-                        why = _batch(rptr, fns, p_in, p_st, p_pos, p_time, dt, cst, wrk, False, *no_plant,
-                                     pb_ideal, writer.buf, scratch, ctl, fst, log_every, stop,
-                                     bar is not None, run_first)
+                    if logging is not None:
+                        logging.enter()
+                    try:
+                        if engaged:
+                            why = batch(rptr, fns, p_in, p_st, p_pos, p_time, dt_k, cst, wrk, True, ctx, n_sha,
+                                        nsub, buf, pb_ideal, writer.buf, scratch, ctl, fst, log_every, stop,
+                                        bar is not None, run_first)
+                        else:
+                            why = batch(rptr, fns, p_in, p_st, p_pos, p_time, dt, cst, wrk, False, *no_plant,
+                                        pb_ideal, writer.buf, scratch, ctl, fst, log_every, stop,
+                                        bar is not None, run_first)
+                    finally:
+                        if logging is not None:
+                            logging.exit()
                     frames, writer.n, t = int(ctl[_K_FRAMES]), int(ctl[_K_ROWS]), float(fst[_F_T])
                     if why != _B_FINISH:
                         break

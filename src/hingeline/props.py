@@ -21,8 +21,10 @@ so that the co-simulation flies many frames in one compiled call. The C++ object
 binding's ``thisptr`` (offset 24 in its 40-byte ``FGFDMExec`` object, equal to the base
 class's ``baseptr`` at 16), used only when its first word is the address of the exported
 ``FGFDMExec`` vtable + 16 and, after the first call through it, the binding's simulated
-time has advanced by exactly ``dt``. The GIL stays held, so JSBSim's messages reach the
-binding's Python logger (stdout) as before. Hazards, and the rule against them:
+time has advanced by exactly ``dt``. Those calls release the GIL (the log writer's thread
+runs beside them); JSBSim's messages still reach the binding's Python logger, as before,
+through :class:`GilFreeLogging` (callbacks that take the GIL). Hazards, and the rule against
+them:
 
 * a C++ exception cannot unwind through numba's frames: thrown inside ``Run()`` it would
   abort the process. ``Run()`` throws when a trim a script event requests fails
@@ -173,7 +175,8 @@ _VPTR_SKIP = 16
 @intrinsic
 def run_exec(typingctx, fn, exe):
     """``((bool (*)(void *)) fn)(exe)``: one JSBSim frame, ``FGFDMExec::Run()`` (true while
-    the script runs). The GIL stays held: JSBSim's messages go to the binding's Python logger."""
+    the script runs). Without the GIL only while :class:`GilFreeLogging` is in effect: JSBSim's
+    messages go to the binding's Python logger."""
     sig = types.boolean(types.intp, types.intp)
 
     def codegen(context, builder, signature, args):
@@ -243,3 +246,152 @@ def exec_runner(fdm) -> ExecRunner | None:
     if word(exe).value != vtable + _VPTR_SKIP:
         return None
     return ExecRunner(fdm, fn, exe)
+
+
+# -- JSBSim's logger while a compiled call runs without the GIL ---------------------------
+#: ``std::shared_ptr<FGLogger> JSBSim::GetLogger()``: the calling thread's logger (JSBSim keeps
+#: one per thread; the binding installs a ``PyLogger`` in the thread that imports it, other
+#: threads keep the C++ ``FGLogConsole``).
+_GET_LOGGER = "_ZN6JSBSim9GetLoggerEv"
+#: The destructor of the ``shared_ptr`` copy :data:`_GET_LOGGER` returns (type-erased: it only
+#: releases the control block, so the ``PyLogger`` instantiation serves any logger).
+_SHARED_PTR_DTOR = "_ZNSt10shared_ptrIN6JSBSim8PyLoggerEED1Ev"
+_PYLOGGER_VTABLE = "_ZTVN6JSBSim8PyLoggerE"
+_CONSOLE_VTABLE = "_ZTVN6JSBSim12FGLogConsoleE"
+#: ``PyLogger``'s vtable: offset-to-top, RTTI, then the virtual functions in declaration order
+#: (FGLog.h: ~FGLogger twice (complete, deleting), SetLevel, FileLocation, Message, Format, Flush).
+_VT_WORDS = 9
+_VT_SET_LEVEL, _VT_FILE_LOCATION, _VT_MESSAGE, _VT_FORMAT, _VT_FLUSH = range(4, 9)
+_PYLOGGER_METHODS = {
+    _VT_SET_LEVEL: ("_ZN6JSBSim8PyLogger8SetLevelENS_8LogLevelE", (ctypes.c_int,)),
+    _VT_FILE_LOCATION: ("_ZN6JSBSim8PyLogger12FileLocationERKNSt7__cxx1112basic_stringIcSt11char_traitsIcESaIcEEEi",
+                        (ctypes.c_void_p, ctypes.c_int)),
+    _VT_MESSAGE: ("_ZN6JSBSim8PyLogger7MessageERKNSt7__cxx1112basic_stringIcSt11char_traitsIcESaIcEEE",
+                  (ctypes.c_void_p,)),
+    _VT_FORMAT: ("_ZN6JSBSim8PyLogger6FormatENS_9LogFormatE", (ctypes.c_int,)),
+    _VT_FLUSH: ("_ZN6JSBSim8PyLogger5FlushEv", ()),
+}
+
+
+class GilFreeLogging:
+    """Makes the calling thread's JSBSim logger safe to call while the GIL is released.
+
+    The binding's ``PyLogger`` calls the Python logger (``jsbsim.DefaultLogger``, or one set
+    with ``jsbsim.set_logger``) from C++ without taking the GIL: reached from a compiled call
+    that released it (a script's notify in the middle of a batch of frames), that crashes the
+    process. While :meth:`enter` … :meth:`exit` are in effect, the logger object's vtable
+    pointer points at a copy of ``PyLogger``'s vtable whose five logging slots are ctypes
+    callbacks: each takes the GIL (ctypes does) and calls the original ``PyLogger`` method,
+    which calls the same Python logger as before, so the output is the same, in the same
+    order. An exception the Python logger raises is kept and raised by :meth:`exit`. A
+    thread whose logger is JSBSim's C++ ``FGLogConsole`` needs nothing (it never calls
+    Python). Use :func:`gil_free_logging` to get one, or ``None`` where this is not verified.
+    """
+
+    def __init__(self, obj: int | None, vptr: int | None, shim_vptr: int | None):
+        self.obj = obj            # the PyLogger C++ object (None: FGLogConsole, nothing to do)
+        self._vptr = vptr
+        self._shim_vptr = shim_vptr
+        self.pending: BaseException | None = None
+        self.calls = 0            # logging calls that came through the callbacks
+
+    def enter(self) -> None:
+        if self.obj is not None:
+            ctypes.c_void_p.from_address(self.obj).value = self._shim_vptr
+
+    def exit(self) -> None:
+        """Restore the vtable pointer; raise what the Python logger raised meanwhile."""
+        if self.obj is not None:
+            ctypes.c_void_p.from_address(self.obj).value = self._vptr
+        if self.pending is not None:
+            exc, self.pending = self.pending, None
+            raise exc
+
+
+class _Shim:
+    """The vtable copy and its callbacks (one per process: they must outlive every use)."""
+
+    def __init__(self, so, vtable: int):
+        word = ctypes.c_void_p.from_address
+        self.vtable = vtable
+        self.words = (ctypes.c_void_p * _VT_WORDS)(*[word(vtable + 8 * i).value for i in range(_VT_WORDS)])
+        self.owners: dict[int, GilFreeLogging] = {}  # by C++ object: one logger per thread
+        self._keep = []
+        for slot, (name, args) in _PYLOGGER_METHODS.items():
+            addr = ctypes.cast(getattr(so, name), ctypes.c_void_p).value
+            if not addr or self.words[slot] != addr:
+                raise LookupError(name)
+            # PYFUNCTYPE: called with the GIL held, and it is not released around the call
+            original = ctypes.PYFUNCTYPE(None, ctypes.c_void_p, *args)(addr)
+            callback = ctypes.CFUNCTYPE(None, ctypes.c_void_p, *args)(self._forward(original))
+            self._keep += [original, callback]
+            self.words[slot] = ctypes.cast(callback, ctypes.c_void_p).value
+        self.vptr = ctypes.addressof(self.words) + _VPTR_SKIP
+
+    def _forward(self, original):
+        def call(this, *args):
+            owner = self.owners.get(this)
+            try:
+                original(this, *args)
+            except BaseException as e:  # noqa: BLE001 (kept for GilFreeLogging.exit to raise)
+                if owner is not None and owner.pending is None:
+                    owner.pending = e
+            if owner is not None:
+                owner.calls += 1
+        return call
+
+
+_shim_cache: dict[str, object] = {}
+
+
+def _logger_lib():
+    """``(so, shim-or-None, console-vtable)`` for this JSBSim build, or ``None``."""
+    if "lib" in _shim_cache:
+        return _shim_cache["lib"]
+    import platform
+
+    import jsbsim
+
+    lib = None
+    path = getattr(getattr(jsbsim, "_jsbsim", None), "__file__", None)
+    # x86-64 System V only: GetLogger returns its shared_ptr through a hidden pointer passed
+    # as the first argument, which a ctypes call can pass (on AArch64 it goes in x8).
+    if (getattr(jsbsim, "__version__", None) in VERIFIED_VERSIONS and path is not None
+            and platform.machine() in ("x86_64", "AMD64")):
+        try:
+            so = ctypes.CDLL(path)
+            addr = {n: ctypes.cast(getattr(so, n), ctypes.c_void_p).value
+                    for n in (_GET_LOGGER, _SHARED_PTR_DTOR, _PYLOGGER_VTABLE, _CONSOLE_VTABLE)}
+            if all(addr.values()):
+                lib = (ctypes.CFUNCTYPE(None, ctypes.c_void_p)(addr[_GET_LOGGER]),
+                       ctypes.CFUNCTYPE(None, ctypes.c_void_p)(addr[_SHARED_PTR_DTOR]),
+                       _Shim(so, addr[_PYLOGGER_VTABLE]), addr[_CONSOLE_VTABLE] + _VPTR_SKIP)
+        except (OSError, AttributeError, LookupError):
+            lib = None
+    _shim_cache["lib"] = lib
+    return lib
+
+
+def gil_free_logging() -> GilFreeLogging | None:
+    """A :class:`GilFreeLogging` for the calling thread's JSBSim logger, or ``None`` where it
+    is not verified (another JSBSim build or platform, or a logger that is neither the
+    binding's ``PyLogger`` nor ``FGLogConsole``): then compiled calls keep the GIL."""
+    lib = _logger_lib()
+    if lib is None:
+        return None
+    get_logger, release, shim, console_vptr = lib
+    sp = (ctypes.c_void_p * 2)()
+    get_logger(sp)  # a copy of the thread's shared_ptr: the object stays alive until released
+    try:
+        obj = sp[0]
+        vptr = ctypes.c_void_p.from_address(obj).value if obj else None
+    finally:
+        release(sp)
+    if vptr == console_vptr:
+        return GilFreeLogging(None, None, None)
+    if vptr != shim.vtable + _VPTR_SKIP:
+        return None
+    g = shim.owners.get(obj)
+    if g is None:  # one per logger object: its calls counted across flights
+        g = shim.owners[obj] = GilFreeLogging(obj, vptr, shim.vptr)
+    return g
