@@ -13,6 +13,12 @@ from hingeline.sweep.execution import BATCH_TARGET_S, Batches, execute, pool_con
 
 
 def _echo(task: dict) -> dict:
+    if "meet" in task:  # wait (60 s at most) until two workers have each taken a task
+        meet = task["meet"]
+        open(os.path.join(meet, str(os.getpid())), "w").close()
+        deadline = time.monotonic() + 60.0
+        while len(os.listdir(meet)) < 2 and time.monotonic() < deadline:
+            time.sleep(0.005)
     time.sleep(task.get("sleep_s", 0.0))
     return {"key": task["key"], "status": "ok", "message": "", "summary": {"x": task["x"] * 2},
             "wall_s": task.get("sleep_s", 0.0), "worker_pid": os.getpid()}
@@ -57,7 +63,9 @@ def test_pool_forks_when_alone_and_keeps_every_record(tmp_path):
     assert alone.stdout.strip() == ("fork" if os.uname().sysname == "Linux" else "spawn")
     if threading.active_count() > 1:
         assert pool_context().get_start_method() == "spawn"
-    tasks = [{"key": f"k{i}", "x": i, "sleep_s": 0.002} for i in range(60)]
+    # the tasks meet: a loaded machine may start the second worker after the first has
+    # finished short tasks alone, and both must take some
+    tasks = [{"key": f"k{i}", "x": i, "sleep_s": 0.002, "meet": str(tmp_path)} for i in range(60)]
     got = dict((t["key"], r) for t, r in execute(tasks, jobs=2, fn=_echo))
     assert sorted(got) == sorted(t["key"] for t in tasks)
     assert all(got[t["key"]]["summary"]["x"] == 2 * t["x"] for t in tasks)
