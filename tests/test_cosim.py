@@ -3,9 +3,12 @@ log rate, the envelope point (short real JSBSim flights; whole scenarios in test
 
 from __future__ import annotations
 
+import json
 import math
+import warnings
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from hingeline import cosim
@@ -253,3 +256,27 @@ def test_the_compiled_check_is_the_python_one():
         assert got.record() == env.record()
         assert [math.copysign(1, v) for v in got.lo.values()] == [math.copysign(1, v) for v in env.lo.values()]
     assert outcomes == ["ok"] * 5 + ["diverged", "crashed", "diverged"]
+
+
+def test_ctrl_c_while_the_log_is_closed_keeps_the_log_and_the_summary(tmp_path, monkeypatch):
+    """A Ctrl-C that arrives as the flown flight's log is being finished waits until the log
+    and its summary are on disk, then stops the caller."""
+    import os
+    import signal
+
+    from hingeline.logs import ChunkedLogWriter
+
+    close = ChunkedLogWriter.close
+
+    def interrupted_close(self):
+        os.kill(os.getpid(), signal.SIGINT)  # Python acts on it at its next instruction
+        return close(self)
+
+    monkeypatch.setattr(ChunkedLogWriter, "close", interrupted_close)
+    with warnings.catch_warnings(), pytest.raises(KeyboardInterrupt):
+        warnings.simplefilter("ignore")
+        fly("doublet", "eha", out_dir=tmp_path, progress=False)
+    assert json.loads((tmp_path / "summary.json").read_text())["status"] == "ok"
+    assert len(pd.read_parquet(tmp_path / "log.parquet")) == 1200
+    assert not list(tmp_path.glob(".log.parquet.tmp*")) and not (tmp_path / "log.parts").exists()
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler

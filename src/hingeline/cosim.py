@@ -22,7 +22,9 @@ the plant starts from the surface positions at that instant.
 from __future__ import annotations
 
 import math
+import signal
 import struct
+import threading
 import time as _time
 from dataclasses import dataclass
 from pathlib import Path
@@ -999,22 +1001,48 @@ def fly(script, arch="ideal", *, alt_m=None, mach=None, properties=None, out_dir
         if fmus is not None:
             fmus.close()
     wall = _time.perf_counter() - wall0
-    log = writer.close()
-    effects = sched.close(acc_speed) if sched is not None else ()
-    src = sched.sources.record() if sched is not None and sched.sources is not None else None
-    summary = _summary(path, arch, run, dt, wrk[_W_ACC:], env.record(), wall, effects, src)
-    if fmus is not None:
-        summary = fmus.fix_summary(summary)
-    plausibility.check_summary(summary)
-    if out_dir is not None:
-        summary.write(out_dir)
-    if run.status == "interrupted":
+    with _HeldInterrupt() as late:  # what was flown reaches the disk, Ctrl-C or not
+        log = writer.close()
+        effects = sched.close(acc_speed) if sched is not None else ()
+        src = sched.sources.record() if sched is not None and sched.sources is not None else None
+        summary = _summary(path, arch, run, dt, wrk[_W_ACC:], env.record(), wall, effects, src)
+        if fmus is not None:
+            summary = fmus.fix_summary(summary)
+        plausibility.check_summary(summary)
+        if out_dir is not None:
+            summary.write(out_dir)
+    if run.status == "interrupted" or late.hit:
         raise KeyboardInterrupt
     flight = Flight(str(path), arch.name, run.status, run.message, summary, log,
                     Path(out_dir) if out_dir is not None else None)
     if run.status != "ok" and on_failure == "raise":
         raise FlightError(f"{path.name} [{arch.name}]: {run.message}" + (f" (log kept in {out_dir})" if out_dir else ""))
     return flight
+
+
+class _HeldInterrupt:
+    """Ctrl-C while a flown flight's log and summary are written is held until they are on
+    disk, then raised by the caller (``hit``): a second Ctrl-C, or one just as the script
+    ended, must not leave the log half-renamed and no summary. In the main thread only, and
+    only where Ctrl-C raises KeyboardInterrupt (an ignored SIGINT stays ignored)."""
+
+    def __init__(self):
+        self.hit = False
+        self._old = None
+
+    def _hold(self, signum, frame):
+        self.hit = True
+
+    def __enter__(self):
+        if (threading.current_thread() is threading.main_thread()
+                and signal.getsignal(signal.SIGINT) is signal.default_int_handler):
+            self._old = signal.signal(signal.SIGINT, self._hold)
+        return self
+
+    def __exit__(self, *exc):
+        if self._old is not None:
+            signal.signal(signal.SIGINT, self._old)
+        return False
 
 
 def _log_writer(fmus, out_dir, chunk_rows):
