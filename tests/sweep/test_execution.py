@@ -9,7 +9,7 @@ from __future__ import annotations
 import os
 import time
 
-from hingeline.sweep.execution import BATCH_TARGET_S, Batches, execute, pool_context
+from hingeline.sweep.execution import BATCH_TARGET_S, PACE_WINDOW, Batches, execute, pool_context
 
 
 def _echo(task: dict) -> dict:
@@ -48,6 +48,17 @@ def test_batches_grow_to_the_target_and_shrink_at_the_end():
     while b:
         out += b.next()
     assert out == tasks
+
+
+def test_batches_follow_recent_flights_not_the_kernel_loading_first_ones():
+    tasks = [{"key": str(i)} for i in range(2000)]
+    b = Batches(tasks, workers=2)
+    # each worker's first flight loads the kernels: 0.5 s against 10 ms flights
+    b.record([{"wall_s": 0.5}, {"wall_s": 0.5}] + [{"wall_s": 0.01}] * 10)
+    assert b.size() == int(BATCH_TARGET_S / 0.01)  # a mean of all (0.09 s) would give 2
+    # flights that get longer (another architecture): the batches shrink within a window
+    b.record([{"wall_s": 0.1}] * PACE_WINDOW)
+    assert b.size() == int(BATCH_TARGET_S / 0.1)
 
 
 def test_pool_forks_when_alone_and_keeps_every_record(tmp_path):

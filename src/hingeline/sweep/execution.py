@@ -16,9 +16,11 @@ text), so workers need no shared file system; :func:`fly_point` returns a record
 from __future__ import annotations
 
 import os
+import statistics
 import tempfile
 import time
 import traceback
+from collections import deque
 from collections.abc import Callable, Mapping
 from pathlib import Path
 
@@ -172,14 +174,21 @@ def lost_record(task: Mapping, message: str) -> dict:
 BATCH_TARGET_S = 0.25
 #: Batches kept submitted per worker: one flying, one queued, so no worker waits for the parent.
 BATCHES_PER_WORKER = 2
+#: Flights whose median wall time sizes the next batch (:class:`Batches`): a few batches'
+#: worth, so one worker's first, kernel-loading flight of an architecture is an outlier.
+PACE_WINDOW = 16
 
 
 class Batches:
     """The tasks cut into batches sized as they go (guided self-scheduling).
 
-    Each batch holds ``BATCH_TARGET_S / t̄`` tasks (``t̄`` the mean flight wall time measured
-    so far; 1 until a flight has finished), never more than ``remaining / (2 workers)``, so
-    the batches shrink toward the end and the workers finish together. Batching changes
+    Each batch holds ``BATCH_TARGET_S / t̃`` tasks, ``t̃`` the median wall time of the last
+    :data:`PACE_WINDOW` flights (1 task until a flight has finished), never more than
+    ``remaining / (2 workers)``, so the batches shrink toward the end and the workers finish
+    together. The median of recent flights, not the mean of all: each worker's first
+    flight of an architecture also loads its kernels (0.1–0.6 s against 40 ms), which
+    would keep a running mean — and the batches — low for hundreds of flights, and a recent
+    window follows flights that get longer or shorter during the sweep. Batching changes
     only when results come back, never what a flight computes.
     """
 
@@ -187,8 +196,7 @@ class Batches:
         self._todo = list(reversed(tasks))
         self._workers = max(1, int(workers))
         self._single = single
-        self._flown = 0
-        self._wall_s = 0.0
+        self._walls: deque[float] = deque(maxlen=PACE_WINDOW)
 
     def __bool__(self) -> bool:
         return bool(self._todo)
@@ -197,13 +205,12 @@ class Batches:
         for r in recs:
             w = r.get("wall_s")
             if w:
-                self._flown += 1
-                self._wall_s += float(w)
+                self._walls.append(float(w))
 
     def size(self) -> int:
-        if self._single or not self._flown:
+        if self._single or not self._walls:
             return 1
-        per = self._wall_s / self._flown
+        per = statistics.median(self._walls)
         n = int(BATCH_TARGET_S / per) if per > 0 else 1
         return max(1, min(n, len(self._todo) // (2 * self._workers)))
 
@@ -356,8 +363,10 @@ def _execute_dask(todo: list[dict], scheduler, fn: Callable):
                 except Exception as e:  # worker lost or killed: record, do not stop the sweep
                     recs = [lost_record(t, f"dask worker failed: {one_line(e)}") for t in b]
                 batches.record(recs)
-                yield from zip(b, recs, strict=True)
+                # the next batch is on its way before the caller stores these records
+                # (an fsync each, ≈ 4.5 ms): a worker's queue never waits for the disk
                 top_up()
+                yield from zip(b, recs, strict=True)
         except BaseException:
             client.cancel([f for f, _ in live.values()])
             raise
