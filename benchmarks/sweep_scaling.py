@@ -1,7 +1,7 @@
 """Parallel efficiency of envelope sweeps on 2 workers: ``run_sweep``, the CLI and Dask, side by side.
 
 Usage: ``python benchmarks/sweep_scaling.py [--alt 0:10000:1000] [--mach 0.5:1.2:0.1] [--arch all]
-[--repeat 3] [--no-dask]``
+[--repeat 3] [--no-dask] [--modes api2,dask,daskw,cli2]``
 
 The same sweep (empty caches; default 11 altitudes × 8 Mach numbers × the 4 architectures =
 352 doublets, ≈ 15 s of flying: start-up costs are paid once, as in a real sweep, but do not
@@ -12,7 +12,9 @@ architecture (a cold numba cache compiles there, not in the first timed run):
   start-up, flights, storing results, the table; no figures);
 * Dask: ``run_sweep(scheduler=…)`` on a fresh ``LocalCluster`` of 2 single-thread worker
   processes (the cluster's start is excluded; the workers' imports of hingeline and first
-  kernel loads are included, as on any new cluster), and on one whose workers were started
+  kernel loads are included, as on any new cluster — this script imports nothing heavy at module
+  level, which spawned workers would re-import before the sweep —, and the client's import of
+  ``distributed`` too, as for any ``run_sweep(scheduler="tcp://…")`` call), and on one whose workers were started
   with ``preload=["hingeline.sweep.execution"]`` (warmed as they start, as a long-lived
   cluster's are: that warm-up falls in the excluded start);
 * the whole command line, ``hingeline sweep … -j 1`` and ``-j 2``, as a user runs it
@@ -21,7 +23,8 @@ architecture (a cold numba cache compiles there, not in the first timed run):
 Efficiency ``E = T1 / (2 T2)``, ``T1`` the serial wall time, ``T2`` the 2-worker one, each pair
 from the same repeat (the modes of one repeat run back to back; median and range), and
 best-of: the fastest serial run over the fastest parallel one (other jobs only slow a run
-down). CPU time is reported beside the wall time: the process, its workers and, for Dask, the cluster's worker processes; the
+down). CPU time is reported beside the wall time: the process, its workers and, for Dask, the cluster's worker
+processes and its scheduler and nannies (threads of this script's process); the
 ratio ``CPU(2 workers) / CPU(serial)`` is the work the parallel run adds, independent of the
 other jobs on a shared machine, which move the wall times. Each repeat also measures what the
 machine gives two busy processes (pure-Python loop, 1 copy vs 2 at once), and every mode's
@@ -44,7 +47,10 @@ import tempfile
 import time
 from pathlib import Path
 
-import pandas as pd
+# Nothing heavy at module level: multiprocessing's spawn re-runs the main module's imports in
+# every child, so the LocalCluster's "cold" workers would import it during the (excluded)
+# cluster start. With pandas here they had pandas and pyarrow (≈ 0.45 s of CPU of a real cold
+# worker's ≈ 1.2 s warm-up) loaded before the sweep began.
 
 _BUSY = "import time\nt=time.perf_counter()\ns=0\nfor i in range(8_000_000): s+=i\nprint(time.perf_counter()-t)"
 
@@ -113,6 +119,8 @@ def api(script: Path, out: Path, jobs: int, args, scheduler=None) -> tuple[float
 
 
 def dask(script: Path, out: Path, args, warm: bool = False) -> tuple[float, float]:
+    """(wall, CPU): CPU of the client process, the worker processes and the scheduler with
+    the nannies (threads of this process, which otherwise only waits for the client)."""
     from distributed import LocalCluster
 
     # warm: workers started with hingeline's preload hook (hingeline.sweep.execution.dask_setup),
@@ -121,9 +129,9 @@ def dask(script: Path, out: Path, args, warm: bool = False) -> tuple[float, floa
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
                       preload=preload) as cl:
         workers = [n.process.pid for n in cl.workers.values()]
-        w0 = _tree_cpu(workers)
+        w0, s0 = _tree_cpu(workers), time.process_time()
         wall, cpu = api(script, out, 2, args, scheduler=cl.scheduler_address)
-        return wall, cpu + _tree_cpu(workers) - w0
+        return wall, cpu + _tree_cpu(workers) - w0 + time.process_time() - s0
 
 
 def cli(out: Path, jobs: int, args) -> tuple[float, float]:
@@ -146,11 +154,18 @@ def main() -> int:
     ap.add_argument("--script", default="doublet")
     ap.add_argument("--repeat", type=int, default=3, help="repeats of every mode (default 3)")
     ap.add_argument("--no-dask", action="store_true", help="skip the Dask LocalCluster runs")
+    ap.add_argument("--modes", default=None,
+                    help="comma list of modes to run (api1 is always run: the serial reference)")
     args = ap.parse_args()
+    import pandas as pd
+
     from hingeline.sweep import expand_architectures, parse_range
 
     n = len(parse_range(args.alt)) * len(parse_range(args.mach)) * len(expand_architectures([args.arch]))
     modes = ["api1", "api2", *([] if args.no_dask else ["dask", "daskw"]), "cli1", "cli2"]
+    if args.modes:
+        keep = {"api1", *args.modes.split(",")}
+        modes = [m for m in modes if m in keep]
     res: dict[str, list] = {m: [] for m in modes}
     caps = []
     print(f"sweep of {n} flights ({args.script}, {args.arch}) on {os.cpu_count()} cores, {args.repeat} repeats")
@@ -198,21 +213,18 @@ def main() -> int:
     def cpu_ratio(par: str, ser: str) -> float:
         return statistics.median(p[1] / s[1] for s, p in zip(res[ser], res[par], strict=True))
 
-    e_api, e_cli = eff("api2", "api1"), eff("cli2", "cli1")
-    e_dask = None if args.no_dask else eff("dask", "api1")
     med = {m: (statistics.median(w for w, _ in res[m]), statistics.median(c for _, c in res[m])) for m in modes}
     print(f"flights: {sum(walls):.1f} s of flying in the first serial run ({sum(walls) / n * 1e3:.0f} ms each); "
           f"machine capacity {min(caps):.2f}–{max(caps):.2f} (2.00 = two free cores)")
-    print(f"  run_sweep  -j 1 {med['api1'][0]:6.2f} s  -j 2 {med['api2'][0]:6.2f} s   efficiency {_spread(e_api)}, best-of {best('api2', 'api1'):.0%}"
-          f"   CPU -j 2 / -j 1 {cpu_ratio('api2', 'api1'):.2f}   target ≥ {TARGET_API:.0%}")
-    if e_dask is not None:
-        print(f"  Dask LocalCluster(2)   {med['dask'][0]:6.2f} s   efficiency {_spread(e_dask)}, best-of {best('dask', 'api1'):.0%}"
-              f"   CPU Dask / -j 1 {cpu_ratio('dask', 'api1'):.2f}   (vs run_sweep -j 1; cluster start excluded)")
-        print(f"  Dask, workers preloaded {med['daskw'][0]:6.2f} s   efficiency {_spread(eff('daskw', 'api1'))}, "
-              f"best-of {best('daskw', 'api1'):.0%}   CPU / -j 1 {cpu_ratio('daskw', 'api1'):.2f}   "
-              "(--preload hingeline.sweep.execution: warmed during the excluded cluster start)")
-    print(f"  CLI        -j 1 {med['cli1'][0]:6.2f} s  -j 2 {med['cli2'][0]:6.2f} s   efficiency {_spread(e_cli)}, best-of {best('cli2', 'cli1'):.0%}"
-          f"   CPU -j 2 / -j 1 {cpu_ratio('cli2', 'cli1'):.2f}   target ≥ {TARGET_CLI:.0%}")
+    # (2-worker mode, its serial reference, label, note)
+    pairs = [("api2", "api1", "run_sweep -j 2", f"target ≥ {TARGET_API:.0%}"),
+             ("dask", "api1", "Dask LocalCluster(2), cold workers", "vs run_sweep -j 1; cluster start excluded"),
+             ("daskw", "api1", "Dask, workers preloaded", "--preload hingeline.sweep.execution: warmed during the excluded start"),
+             ("cli2", "cli1", "CLI -j 2", f"target ≥ {TARGET_CLI:.0%}")]
+    for par, ser, label, note in pairs:
+        if par in res and ser in res:
+            print(f"  {label:36s} {med[ser][0]:6.2f} s -> {med[par][0]:6.2f} s   efficiency {_spread(eff(par, ser))}, "
+                  f"best-of {best(par, ser):.0%}   CPU / serial {cpu_ratio(par, ser):.2f}   ({note})")
     print("  occupancy (flights' wall time / (workers × run wall)): " + ", ".join(
         f"{m} {statistics.median(occ[m]) * 100:.0f} %" for m in modes))
     print(f"tables identical: {identical}")
@@ -221,15 +233,13 @@ def main() -> int:
            "wall_s": {m: [w for w, _ in res[m]] for m in modes},
            "cpu_s": {m: [c for _, c in res[m]] for m in modes},
            "occupancy": {m: occ[m] for m in modes},
-           "efficiency": statistics.median(e_api), "efficiency_all": e_api,
-           "best_of_efficiency": best("api2", "api1"), "cli_best_of_efficiency": best("cli2", "cli1"),
-           "cli_efficiency": statistics.median(e_cli), "cli_efficiency_all": e_cli,
            "target": TARGET_API, "cli_target": TARGET_CLI}
-    if e_dask is not None:
-        out["dask_efficiency"] = statistics.median(e_dask)
-        out["dask_efficiency_all"] = e_dask
-        out["dask_best_of_efficiency"] = best("dask", "api1")
-        out["dask_preloaded_efficiency"] = statistics.median(eff("daskw", "api1"))
+    names = {"api2": "", "cli2": "cli_", "dask": "dask_", "daskw": "dask_preloaded_"}
+    for par, ser, _, _ in pairs:
+        if par in res and ser in res:
+            e = eff(par, ser)
+            out.update({f"{names[par]}efficiency": statistics.median(e), f"{names[par]}efficiency_all": e,
+                        f"{names[par]}best_of_efficiency": best(par, ser)})
     print(json.dumps(out))
     return 0 if identical else 1
 
