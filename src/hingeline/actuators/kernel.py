@@ -48,10 +48,13 @@ flow as frame averages (``v = Δx/dt``, ``P = E/dt``) so that ``Σ P dt`` is the
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
 # technology codes
 SHA, EMA, EHA = 0, 1, 2
@@ -248,6 +251,41 @@ GREASE_WALTHER_A = (math.log10(math.log10(GREASE_NU40_MM2_S + 0.7))
                     + GREASE_WALTHER_B * math.log10(313.15))
 DRAG_EXPONENT = 2.0 / 3.0
 
+
+
+def _libm(name: str):
+    """The C library's ``name`` (float64 → float64) called directly from compiled code, or
+    ``None``. numba's ``math.exp``/``math.log`` reach glibc's ``__ieee754_exp``/``_log``
+    through numba's helper and glibc's error-checking wrapper (``errno``, SVID), about 20
+    instructions a call of some 50, and the SHA call them 4 times an actuator a frame.
+    glibc's ``__exp_finite``/``__log_finite`` (GLIBC_2.15) are the same functions without the
+    wrapper (so the same bits; checked on 4e7 arguments in tests/actuators); elsewhere the
+    library's ``exp``/``log``."""
+    try:
+        import llvmlite.binding as llvm
+
+        lib = ctypes.CDLL(ctypes.util.find_library("m") or "libm.so.6")
+        addr = None
+        try:
+            dlvsym = ctypes.CDLL(None).dlvsym
+            dlvsym.restype = ctypes.c_void_p
+            dlvsym.argtypes = (ctypes.c_void_p, ctypes.c_char_p, ctypes.c_char_p)
+            addr = dlvsym(lib._handle, f"__{name}_finite".encode(), b"GLIBC_2.15")
+        except AttributeError:
+            pass
+        addr = addr or ctypes.cast(getattr(lib, name), ctypes.c_void_p).value
+    except (OSError, AttributeError):
+        return None
+    if not addr:
+        return None
+    sym = f"hingeline_libm_{name}"
+    llvm.add_symbol(sym, addr)
+    return types.ExternalFunction(sym, types.float64(types.float64))
+
+
+#: exp and log for the per-frame SHA terms (viscosity, thermal decay); math's elsewhere
+_exp = _libm("exp") or math.exp
+_log = _libm("log") or math.log
 
 @njit(cache=True)
 def grease_viscosity_mm2_s(t_K):
@@ -1118,14 +1156,45 @@ def _dual_lanes(params, work, state, k_spring, h, nsub, j0, nl, b, first):
                                         b[D_FF * L + ln]))
 
 
+def _at(a, k, u):
+    """Input ``u`` of frame ``k``: ``a[k, u]`` of a series, ``a[u]`` of one frame (1-D)."""
+    return a[u] if a.ndim == 1 else a[k, u]
+
+
+@overload(_at, inline="always")
+def _at_impl(a, k, u):
+    if a.ndim == 1:
+        return lambda a, k, u: a[u]
+    return lambda a, k, u: a[k, u]
+
+
+def _frames(a):
+    """Frames of an input: its rows, or 1 for one frame's 1-D inputs."""
+    return 1 if a.ndim == 1 else a.shape[0]
+
+
+@overload(_frames, inline="always")
+def _frames_impl(a):
+    if a.ndim == 1:
+        return lambda a: 1
+    return lambda a: a.shape[0]
+
+
+def lane_words(n: int) -> int:
+    """Words of the lane buffers (:func:`run`) a plant of ``n`` actuators needs at most,
+    whatever its mix: ``L`` lanes of ``NQ`` rows per SHA group, ``NB1`` per drive group,
+    ``NB2`` per dual-drive group, each kind's groups ``ceil(count/L)``."""
+    return NB2 * n + (NQ + NB1 + NB2) * (L - 1)
+
+
 @njit(cache=True)
 def step1(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):
     """One frame with 1-D inputs (the co-simulation call: fewest arguments to unbox)."""
     n = ctx.shape[1]
     if x_cmd.shape[0] != n or load.shape[0] != n or t_amb.shape[0] != n:
         return SHAPE
-    return run(ctx, n_sha, dt, nsub, x_cmd.reshape((1, n)), load.reshape((1, n)),
-               t_amb.reshape((1, n)), out)
+    # (1-D inputs straight into run(): a reshape is a helper call per array)
+    return run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out)
 
 
 @njit(cache=True, boundscheck=False)
@@ -1152,7 +1221,7 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
     work = ctx[R_WORK:R_WORK + NW]
     order = ctx[R_ORDER]
     k_spring = ctx[R_SPRING]
-    m = x_cmd.shape[0]
+    m = _frames(x_cmd)
     n = params.shape[1]
     if n_sha < 0 or n_sha > n or nsub < 1:
         return SHAPE
@@ -1164,19 +1233,27 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
         if params[P_NCH, j] == 2.0:
             jd = j
     isub = 1.0 / nsub
-    # the drive groups' lane buffers (one per group, kept over the frames of this call)
+    # the drive groups' lane buffers (one per group, kept over the frames of this call) and
+    # the scratch of the SHA lanes: in the context's rows past NCTX (empty_context makes
+    # room for them: no allocation per call, i.e. per co-simulation frame), else allocated
     g1 = (jd - n_sha + L - 1) // L
-    lane = np.empty((g1 * NB1 + (n - jd + L - 1) // L * NB2) * L)
-    # scratch of the SHA lanes (one allocation per call, none per frame)
-    lbuf = np.empty(NQ * L * ((n_sha + L - 1) // L))
+    nlane = (g1 * NB1 + (n - jd + L - 1) // L * NB2) * L
+    nlb = NQ * L * ((n_sha + L - 1) // L)
+    if (ctx.shape[0] - NCTX) * n >= nlane + nlb:
+        flat = ctx.reshape(ctx.size)
+        lane = flat[NCTX * n:NCTX * n + nlane]
+        lbuf = flat[NCTX * n + nlane:NCTX * n + nlane + nlb]
+    else:
+        lane = np.empty(nlane)
+        lbuf = np.empty(nlb)
     lfill = True  # their constant rows are to be filled (first frame, configuration change)
     for k in range(m):
         for j in range(n):
-            if not math.isfinite(x_cmd[k, j]):
+            if not math.isfinite(_at(x_cmd, k, j)):
                 return BAD_XCMD + 4 * k
-            if not math.isfinite(load[k, j]):
+            if not math.isfinite(_at(load, k, j)):
                 return BAD_LOAD + 4 * k
-            ta = t_amb[k, j]
+            ta = _at(t_amb, k, j)
             if not (math.isfinite(ta) and ta > 0.0):
                 return BAD_TAMB + 4 * k
     xs = work[W_X]
@@ -1224,8 +1301,8 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
         # frame set-up: inputs, state, temperature-dependent coefficients
         for j in range(n):
             u = int(order[j])
-            xcs[j] = x_cmd[k, u]
-            fes[j] = load[k, u]
+            xcs[j] = _at(x_cmd, k, u)
+            fes[j] = _at(load, k, u)
             xs[j] = state[S_X, j]
             ws[j] = state[S_W, j]
             zs[j] = state[S_Z, j]
@@ -1238,12 +1315,12 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
             eheat[j] = 0.0
             fsum[j] = 0.0
             emech[j] = 0.0
-            if n_sha <= j < jd and t_amb[k, u] != tas[j]:
-                tas[j] = t_amb[k, u]
+            if n_sha <= j < jd and _at(t_amb, k, u) != tas[j]:
+                tas[j] = _at(t_amb, k, u)
                 b = params[P_B0, j]
                 if params[P_FRIC_C, j] != 0.0:
-                    if t_amb[k, u] != t_drag:
-                        t_drag, f_drag = t_amb[k, u], drag_factor(t_amb[k, u])
+                    if _at(t_amb, k, u) != t_drag:
+                        t_drag, f_drag = _at(t_amb, k, u), drag_factor(_at(t_amb, k, u))
                     b *= f_drag
                 hb = 0.5 * h * b / params[P_J, j]
                 ka = h * params[P_KT, j] / params[P_J, j]
@@ -1259,10 +1336,10 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                     set_channels(params, state, work, j, 1.0 if c == 1.0 else state[S_A1, j],
                                  1.0 if c == 2.0 else state[S_A2, j])
                     ws[j] = state[S_W, j]
-                if t_amb[k, u] != tas[j]:
-                    if t_amb[k, u] != t_drag:
-                        t_drag, f_drag = t_amb[k, u], drag_factor(t_amb[k, u])
-                    _dual_shaft(params, work, state, h, j, t_amb[k, u], f_drag)
+                if _at(t_amb, k, u) != tas[j]:
+                    if _at(t_amb, k, u) != t_drag:
+                        t_drag, f_drag = _at(t_amb, k, u), drag_factor(_at(t_amb, k, u))
+                    _dual_shaft(params, work, state, h, j, _at(t_amb, k, u), f_drag)
                 rts[j] = params[P_R, j] * (state[S_T, j] - T_CU0_K) * (1.0 / (T_R_REF_K - T_CU0_K))
                 work[W_RT2, j] = params[P_R, j] * (state[S_T2, j] - T_CU0_K) * (1.0 / (T_R_REF_K - T_CU0_K))
             elif j >= n_sha:
@@ -1277,8 +1354,8 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
         # and two exp cost 18 ns a SHA against 31 ns for log10 and two pow (ν within 7e-14,
         # the round-off of the double exponential)
         for j in range(n_sha):
-            nu = (math.exp(LN10 * math.exp(LN10 * params[P_NU_A, j] - params[P_NU_B, j]
-                                            * math.log(state[S_T, j]))) - 0.7) * 1e-6
+            nu = (_exp(LN10 * _exp(LN10 * params[P_NU_A, j] - params[P_NU_B, j]
+                                   * _log(state[S_T, j]))) - 0.7) * 1e-6
             c1[j] = params[P_LK_NU, j] / nu
             c2[j] = params[P_KCR, j] * nu * nu
         # hydraulic systems: pressures, mode valves (frame-start pressure, with hysteresis;
@@ -1358,7 +1435,7 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                         _sha_lanes_consts(params, work, k_spring, j, min(L, n_sha - j), dnom, lb)
                     _sha_lanes(work, h, nsub, j, min(L, n_sha - j), dnom, lb)
                 lfill = False
-        for _ in range(0 if lanes else nsub):
+        for _ in range(0 if (lanes or n_sha == 0) else nsub):
             qd = 0.0
             dqd = 0.0
             qd2 = 0.0
@@ -1497,7 +1574,7 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
         # frame end: energies, thermal (exact exponential over the frame), outputs
         for j in range(n):
             u = int(order[j])
-            ta = t_amb[k, u]
+            ta = _at(t_amb, k, u)
             x = xs[j]
             x0 = state[S_X, j]
             # End stops, checked at the frame end: a rod driven past its travel (an air
@@ -1531,7 +1608,7 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                 gf = params[P_FLOW_HC, j] * q_avg
                 gt = gth + gf
                 t_eq = ((e_in - e_out - dkin) * idt + gth * ta + gf * params[P_T_SUP, j]) / gt
-                t = t_eq + (state[S_T, j] - t_eq) * math.exp(-dt * gt / params[P_TH_C, j])
+                t = t_eq + (state[S_T, j] - t_eq) * _exp(-dt * gt / params[P_TH_C, j])
                 t_w = math.nan
                 t_o = t
                 state[S_T, j] = t
@@ -1650,8 +1727,9 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
 
 
 def empty_context(n: int) -> np.ndarray:
-    """A zeroed ``(NCTX, n)`` context array (one column per actuator)."""
-    return np.zeros((NCTX, n))
+    """A zeroed context array, one column per actuator: the ``NCTX`` rows :func:`run`
+    documents, then room for its lane buffers (:func:`lane_words`)."""
+    return np.zeros((NCTX + (-(-lane_words(n) // n) if n else 0), n))
 
 
 def derive(params: np.ndarray) -> None:

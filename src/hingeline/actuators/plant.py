@@ -283,14 +283,16 @@ class Plant:
     def __getstate__(self):
         # views (params, state, outputs) must be rebuilt on the new arrays, not copied
         return {"designs": self.designs, "substep_s": self.substep_s, "stops_m": self.stops_m,
-                "hydraulic": self.hydraulic, "systems": tuple(self._hyd), "ctx": self._ctx.copy(),
+                "hydraulic": self.hydraulic, "systems": tuple(self._hyd),
+                # (the rows past NCTX are the kernel's lane scratch, rebuilt every call)
+                "ctx": self._ctx[: K.NCTX].copy(),
                 "channels": (self._failed.copy(), list(self._bus_powered), list(self._bus_V),
                              dict(self._standby_active))}
 
     def __setstate__(self, st):
         self.__init__(st["designs"], st["substep_s"], st.get("stops_m"), st.get("hydraulic"))
         self._hyd = list(st.get("systems", self._hyd))
-        self._ctx[:] = st["ctx"]
+        self._ctx[: K.NCTX] = st["ctx"][: K.NCTX]
         if "channels" in st:
             self._failed, self._bus_powered, self._bus_V, self._standby_active = st["channels"]
 
