@@ -61,13 +61,23 @@ from hingeline.sweep import grid, run_sweep
 if __name__ == "__main__":
     a = json.loads(sys.argv[1])
     pts = grid(alt_m=a["alt"], mach=a["mach"])
+    imp = 0.0
+    if a.get("scheduler"):
+        # run_sweep imports distributed on its first Dask call: timed apart, so the report can
+        # give the efficiency with it (run_sweep(scheduler="tcp://...")) and without (a caller
+        # with a Client, as hingeline's own imports are outside every mode's clock)
+        t0 = time.perf_counter()
+        import distributed  # noqa: F401
+        imp = time.perf_counter() - t0
     t0 = time.perf_counter()
     run_sweep(pts, scripts=[a["script"]], architectures=[a["arch"]], out_dir=a["out"], jobs=a["jobs"],
               scheduler=a.get("scheduler"), progress=False, figures=False)
-    print(json.dumps({"s": time.perf_counter() - t0}))
+    print(json.dumps({"s": time.perf_counter() - t0, "import_s": imp}))
 """
 
 TARGET_API = 0.90
+#: the client's import of distributed in each Dask run [s], by mode
+IMPORTS: dict[str, list[float]] = {}
 TARGET_CLI = 0.85
 
 
@@ -111,11 +121,14 @@ def run(cmd: list[str], what: str) -> tuple[float, float, str]:
     return wall, _children_cpu() - c0, p.stdout
 
 
-def api(script: Path, out: Path, jobs: int, args, scheduler=None) -> tuple[float, float]:
+def api(script: Path, out: Path, jobs: int, args, scheduler=None, mode: str = "api") -> tuple[float, float]:
     spec = {"alt": args.alt, "mach": args.mach, "script": args.script, "arch": args.arch,
             "out": str(out), "jobs": jobs, "scheduler": scheduler}
     _, cpu, stdout = run([sys.executable, str(script), json.dumps(spec)], f"run_sweep -j {jobs}")
-    return json.loads(stdout.strip().splitlines()[-1])["s"], cpu
+    r = json.loads(stdout.strip().splitlines()[-1])
+    # the wall time includes the client's import of distributed (Dask), as a call by address pays it
+    IMPORTS.setdefault(mode, []).append(r["import_s"])
+    return r["s"] + r["import_s"], cpu
 
 
 def dask(script: Path, out: Path, args, warm: bool = False) -> tuple[float, float]:
@@ -130,7 +143,7 @@ def dask(script: Path, out: Path, args, warm: bool = False) -> tuple[float, floa
                       preload=preload) as cl:
         workers = [n.process.pid for n in cl.workers.values()]
         w0, s0 = _tree_cpu(workers), time.process_time()
-        wall, cpu = api(script, out, 2, args, scheduler=cl.scheduler_address)
+        wall, cpu = api(script, out, 2, args, scheduler=cl.scheduler_address, mode="daskw" if warm else "dask")
         return wall, cpu + _tree_cpu(workers) - w0 + time.process_time() - s0
 
 
@@ -225,6 +238,15 @@ def main() -> int:
         if par in res and ser in res:
             print(f"  {label:36s} {med[ser][0]:6.2f} s -> {med[par][0]:6.2f} s   efficiency {_spread(eff(par, ser))}, "
                   f"best-of {best(par, ser):.0%}   CPU / serial {cpu_ratio(par, ser):.2f}   ({note})")
+    dask_modes = [m for m in ("dask", "daskw") if m in res]
+    if dask_modes:
+        # the same runs without the client's import of distributed (timed apart in each run)
+        line = ", ".join(
+            f"{m} {_spread([s[0] / (2.0 * (p[0] - t)) for s, p, t in zip(res['api1'], res[m], IMPORTS[m], strict=True)])}"
+            for m in dask_modes)
+        imps = [t for m in dask_modes for t in IMPORTS[m]]
+        print(f"  Dask without the client's import of distributed ({min(imps):.2f}–{max(imps):.2f} s, "
+              f"as for a caller that holds a Client): efficiency {line}")
     print("  occupancy (flights' wall time / (workers × run wall)): " + ", ".join(
         f"{m} {statistics.median(occ[m]) * 100:.0f} %" for m in modes))
     print(f"tables identical: {identical}")
@@ -233,7 +255,7 @@ def main() -> int:
            "wall_s": {m: [w for w, _ in res[m]] for m in modes},
            "cpu_s": {m: [c for _, c in res[m]] for m in modes},
            "occupancy": {m: occ[m] for m in modes},
-           "target": TARGET_API, "cli_target": TARGET_CLI}
+           "target": TARGET_API, "cli_target": TARGET_CLI, "dask_client_import_s": {m: IMPORTS.get(m, []) for m in ("dask", "daskw")}}
     names = {"api2": "", "cli2": "cli_", "dask": "dask_", "daskw": "dask_preloaded_"}
     for par, ser, _, _ in pairs:
         if par in res and ser in res:
