@@ -82,6 +82,8 @@ def test_pool_and_dask_give_identical_tables(serial, script, tmp_path):
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
                       preload=["hingeline.sweep.execution"]) as cl, Client(cl) as client:
         assert all(client.run(lambda: "hingeline.cosim" in __import__("sys").modules).values())
+        # and their statistical profiler off (its CPU is taken from the flights)
+        assert not any(client.run(lambda dask_worker: "profile" in dask_worker.periodic_callbacks).values())
         t3 = run_sweep(POINTS, scripts=[script], architectures=ARCHS, out_dir=tmp_path / "dask",
                        scheduler=client, progress=False, figures=False)
     pd.testing.assert_frame_equal(t1, t3, check_exact=True)

@@ -149,11 +149,26 @@ def _warm_parent() -> None:
         pass
 
 
+#: The periodic callbacks of a Dask worker's statistical profiler (a stack sample every 10 ms).
+_PROFILER_CALLBACKS = ("profile", "profile-cycle")
+
+
 def dask_setup(worker) -> None:
     """Dask preload hook: ``dask worker ADDR --nthreads 1 --preload hingeline.sweep.execution``
     (or ``LocalCluster(preload=[...])``) warms each worker as it starts — imports and
-    numba's compilation target (≈ 1 s of CPU) — instead of on its first sweep task."""
+    numba's compilation target (1.1–1.3 s of CPU) — instead of on its first sweep task.
+
+    It also leaves the worker's statistical profiler (``distributed.worker.profile``) off: a
+    worker flying with it spends ≈ 2 % more CPU (measured side by side, two workers flying the
+    same flights), taken on a small machine from the other workers' flights, and the profile of
+    a sweep task says nothing a flight's own figures do not. Preloads run before the worker
+    starts its periodic callbacks, so dropping them here means they never run.
+    """
     _warm_parent()
+    callbacks = getattr(worker, "periodic_callbacks", None)  # a nanny's preload has none
+    if callbacks is not None:
+        for name in _PROFILER_CALLBACKS:
+            callbacks.pop(name, None)
 
 
 def run_batch(fn: Callable, tasks: list[dict]) -> list[dict]:
