@@ -79,3 +79,33 @@ def test_step1_frames_are_one_series(techs):
         for i, f in enumerate(K.FIELDS):
             np.testing.assert_array_equal(a[i], ref[f][k], err_msg=f"{f} frame {k}")
             np.testing.assert_array_equal(b[i], ref[f][k], err_msg=f"{f} frame {k} (allocated lanes)")
+
+
+@pytest.mark.filterwarnings("ignore::UserWarning")
+def test_kept_lane_constants_follow_every_change():
+    """The lanes' constant rows are kept from call to call; every Plant method that changes
+    a parameter (jam, bus voltage and power, pump flow, a lost channel, the spring) has them
+    rebuilt: frame by frame the plant gives what a plant rebuilding them every call gives."""
+    designs = _designs(["sha", "ema", "eha", "sha", "ema", "eha", "sha"])
+    n, m, dt = len(designs), 400, 0.01
+    t = np.arange(m)[:, None] * dt
+    stall = np.array([d.requirement.stall_load_N for d in designs])
+    cmd = 0.012 * np.sin(2 * np.pi * 1.5 * t + np.arange(n))
+    load = 0.4 * stall * np.sin(2 * np.pi * 0.5 * t + 0.3)
+    kept = Plant(designs)
+    ref = Plant(designs)
+    ref._ctx = ref._ctx[:K.NCTX].copy()  # no room for the lanes: rebuilt every call
+    ref.params = ref._ctx[:K.NP]
+    ref._state = ref._ctx[K.R_STATE:K.R_STATE + K.NS]
+    ref.reset()
+    changes = {50: lambda p: p.jam(1), 100: lambda p: p.set_bus_voltage(180.0),
+               150: lambda p: p.set_channel_powered(2, False), 200: lambda p: p.set_pump_flow(1, 0.0),
+               250: lambda p: p.lose_channel(5, 1), 300: lambda p: p.step(dt, cmd[0], load[0], 288.15, np.full(n, 1e5)),
+               350: lambda p: p.set_pump_flow(1, np.inf)}
+    for k in range(m):
+        if k in changes:
+            changes[k](kept)
+            changes[k](ref)
+        a = kept.step(dt, cmd[k], load[k], np.full(n, 288.15)).array.copy()
+        b = ref.step(dt, cmd[k], load[k], np.full(n, 288.15)).array
+        np.testing.assert_array_equal(a, b, err_msg=f"frame {k}")

@@ -4,7 +4,8 @@ One function, :func:`run`, advances ``n`` actuators (any mix of technologies, se
 actuator by its ``P_TECH`` parameter) over ``m`` frames of length ``dt`` with ``nsub`` equal
 sub-steps ``h = dt/nsub`` each, and writes frame outputs into a preallocated array. The
 co-simulation calls it with ``m = 1`` every JSBSim frame; replay and validation call it once
-for a whole series. Nothing here allocates but the drive groups' lane buffer, once per call.
+for a whole series. Nothing here allocates (the lanes' buffers are rows of the context, their
+constant rows kept from call to call until :func:`lanes_stale`).
 
 Discretisation (per sub-step ``h``; loads and ambient temperature are held over a frame,
 a spring load ``k x`` is re-evaluated every sub-step):
@@ -158,7 +159,10 @@ W_SCF, W_SPL = 30, 31
 # dual-channel drives: channel 2's energy and i^2 sums, fight-torque sum, R(T) of winding 2,
 # effective shaft inertia and leakage of the frame (they depend on the channels driving)
 W_EIN2, W_EHEAT2, W_FF, W_RT2, W_JE, W_KL = range(32, 38)
-NW = 38
+# (column 0) the sub-step the lanes' constant rows in the context were built for, drive
+# groups and SHA lanes (0: rebuild at the next call; see run() and lanes_stale())
+W_LCD, W_LCS = 38, 39
+NW = 40
 
 # state columns (S_RUN: time [s] a winding spent without a thermal equilibrium, see run())
 # S_T: the winding (EMA/EHA) or the oil (SHA); S_TOIL: the EHA oil node
@@ -1239,14 +1243,19 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
     g1 = (jd - n_sha + L - 1) // L
     nlane = (g1 * NB1 + (n - jd + L - 1) // L * NB2) * L
     nlb = NQ * L * ((n_sha + L - 1) // L)
-    if (ctx.shape[0] - NCTX) * n >= nlane + nlb:
+    persist = (ctx.shape[0] - NCTX) * n >= nlane + nlb
+    if persist:
         flat = ctx.reshape(ctx.size)
         lane = flat[NCTX * n:NCTX * n + nlane]
         lbuf = flat[NCTX * n + nlane:NCTX * n + nlane + nlb]
     else:
         lane = np.empty(nlane)
         lbuf = np.empty(nlb)
-    lfill = True  # their constant rows are to be filled (first frame, configuration change)
+    # The lanes' constant rows (parameters, sub-step, spring) are kept in the context from
+    # call to call, one co-simulation frame to the next, while built for this sub-step;
+    # Plant clears W_LCD/W_LCS (lanes_stale) when it changes a parameter or the spring.
+    dfill = not persist or work[W_LCD, 0] != h  # the drive groups' (at this call's first frame)
+    lfill = not persist or work[W_LCS, 0] != h  # the SHA lanes' (also after a configuration change)
     for k in range(m):
         for j in range(n):
             if not math.isfinite(_at(x_cmd, k, j)):
@@ -1435,6 +1444,8 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                         _sha_lanes_consts(params, work, k_spring, j, min(L, n_sha - j), dnom, lb)
                     _sha_lanes(work, h, nsub, j, min(L, n_sha - j), dnom, lb)
                 lfill = False
+                if persist:
+                    work[W_LCS, 0] = h
         for _ in range(0 if (lanes or n_sha == 0) else nsub):
             qd = 0.0
             dqd = 0.0
@@ -1567,10 +1578,14 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
         # in their own groups
         for j in range(n_sha, jd, L):
             o = (j - n_sha) // L * NB1 * L
-            _drive_lanes(params, work, k_spring, h, nsub, j, min(L, jd - j), lane[o:o + NB1 * L], k == 0)
+            _drive_lanes(params, work, k_spring, h, nsub, j, min(L, jd - j), lane[o:o + NB1 * L], dfill)
         for j in range(jd, n, L):
             o = (g1 * NB1 + (j - jd) // L * NB2) * L
-            _dual_lanes(params, work, state, k_spring, h, nsub, j, min(L, n - j), lane[o:o + NB2 * L], k == 0)
+            _dual_lanes(params, work, state, k_spring, h, nsub, j, min(L, n - j), lane[o:o + NB2 * L], dfill)
+        if dfill:
+            dfill = False
+            if persist:
+                work[W_LCD, 0] = h
         # frame end: energies, thermal (exact exponential over the frame), outputs
         for j in range(n):
             u = int(order[j])
@@ -1730,6 +1745,13 @@ def empty_context(n: int) -> np.ndarray:
     """A zeroed context array, one column per actuator: the ``NCTX`` rows :func:`run`
     documents, then room for its lane buffers (:func:`lane_words`)."""
     return np.zeros((NCTX + (-(-lane_words(n) // n) if n else 0), n))
+
+
+def lanes_stale(ctx: np.ndarray) -> None:
+    """Have the next :func:`run` call rebuild the lanes' constant rows: after a change of
+    ``params`` (or the spring row) between calls (the rows are kept in the context)."""
+    ctx[R_WORK + W_LCD, 0] = 0.0
+    ctx[R_WORK + W_LCS, 0] = 0.0
 
 
 def derive(params: np.ndarray) -> None:

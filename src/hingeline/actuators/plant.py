@@ -140,6 +140,7 @@ class Plant:
         hyd = self._hyd[system - 1]
         cols = K.SUPPLY_COLUMNS[system - 1]
         sha = self.params[K.P_TECH] == K.SHA
+        K.lanes_stale(self._ctx)
         if hyd is None or math.isinf(q_max):
             # unlimited pump: constant supply pressure (the kernel's supply columns are 0)
             for c in cols:
@@ -219,6 +220,7 @@ class Plant:
             raise HingelineError(f"lose_channel: channel: expected 1..{nch} for actuator {i}, got {channel!r}")
         self.params[K.P_CH1 if channel == 1 else K.P_CH2, j] = 0.0
         self._ctx[K.R_WORK + K.W_SCF, 0] = 0.0  # the kernel recomputes the chamber constants
+        K.lanes_stale(self._ctx)
 
     def pump_energy_J(self, system: int) -> float:
         """Hydraulic work of the pump of ``system`` since reset, ``∫ (p − p_t) q_pump dt`` [J]."""
@@ -267,6 +269,7 @@ class Plant:
             self.params[K.P_KP, j] = 0.0
         else:
             self.params[K.P_KXG, j] = 0.0
+        K.lanes_stale(self._ctx)
 
     def _column(self, index) -> int:
         """The kernel column of actuator ``index`` (user order)."""
@@ -292,7 +295,14 @@ class Plant:
     def __setstate__(self, st):
         self.__init__(st["designs"], st["substep_s"], st.get("stops_m"), st.get("hydraulic"))
         self._hyd = list(st.get("systems", self._hyd))
-        self._ctx[: K.NCTX] = st["ctx"][: K.NCTX]
+        c = st["ctx"]
+        # (rows by name: a pickle of a kernel with fewer work rows, appended at their end,
+        # still loads; the order and spring rows close every pickled context)
+        nw = min(c.shape[0] - 2 - K.R_WORK, K.NW)
+        self._ctx[: K.R_WORK + nw] = c[: K.R_WORK + nw]
+        self._ctx[K.R_ORDER] = c[-2]
+        self._ctx[K.R_SPRING] = c[-1]
+        K.lanes_stale(self._ctx)  # (the lane rows were not pickled)
         if "channels" in st:
             self._failed, self._bus_powered, self._bus_V, self._standby_active = st["channels"]
 
@@ -346,6 +356,7 @@ class Plant:
     def _set_spring(self, spring_N_m) -> None:
         k = self._vector("spring_N_m", spring_N_m)
         self._ctx[K.R_SPRING] = k[self._order]
+        K.lanes_stale(self._ctx)
 
     def _substeps(self, dt_s) -> int:
         if dt_s != self._dt:
@@ -484,6 +495,8 @@ class Plant:
     def _apply_voltages(self) -> None:
         from .parts import voltage_limit_V
 
+        K.lanes_stale(self._ctx)
+
         for i, d in enumerate(self.designs):
             if d.technology == "sha":
                 continue
@@ -537,6 +550,7 @@ class Plant:
         if new != a:
             _set_channels(self.params, self._state, self._ctx[K.R_WORK : K.R_WORK + K.NW], j,
                           new[0], new[1])
+            K.lanes_stale(self._ctx)
 
     def _index(self, surface_index) -> int:
         i = surface_index
