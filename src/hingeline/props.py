@@ -44,6 +44,7 @@ them:
 from __future__ import annotations
 
 import ctypes
+import functools
 import os
 
 import numpy as np
@@ -99,21 +100,34 @@ class NodeTable:
         self._keep = keep
 
 
-def _addresses():
+@functools.cache
+def _binding_library():
+    """The binding's C++ library (``jsbsim._jsbsim``) opened with ctypes, or ``None`` for a
+    JSBSim version whose layout was not checked (:data:`VERIFIED_VERSIONS`)."""
     import jsbsim
 
     if getattr(jsbsim, "__version__", None) not in VERIFIED_VERSIONS:
         return None
-    lib = getattr(jsbsim, "_jsbsim", None)
-    path = getattr(lib, "__file__", None)
+    path = getattr(getattr(jsbsim, "_jsbsim", None), "__file__", None)
     if path is None:
         return None
     try:
-        so = ctypes.CDLL(path)
-        return (ctypes.cast(getattr(so, _GET), ctypes.c_void_p).value,
-                ctypes.cast(getattr(so, _SET), ctypes.c_void_p).value)
-    except (OSError, AttributeError):
+        return ctypes.CDLL(path)
+    except OSError:
         return None
+
+
+def _symbols(*names: str) -> tuple[int, ...] | None:
+    """The addresses of exported symbols of the binding's library, or ``None`` where the
+    library is not verified or one is missing (or null)."""
+    so = _binding_library()
+    if so is None:
+        return None
+    try:
+        addr = tuple(ctypes.cast(getattr(so, n), ctypes.c_void_p).value for n in names)
+    except AttributeError:
+        return None
+    return addr if all(addr) else None
 
 
 def _pointer(node) -> int | None:
@@ -132,8 +146,8 @@ def node_table(groups: dict[str, list], writable: str | None = None) -> NodeTabl
     """
     if os.environ.get("HINGELINE_PROPERTY_BINDING") == "1":
         return None
-    addr = _addresses()
-    if addr is None or not all(addr):
+    addr = _symbols(_GET, _SET)
+    if addr is None:
         return None
     get = ctypes.CFUNCTYPE(ctypes.c_double, ctypes.c_void_p)(addr[0])
     put = ctypes.CFUNCTYPE(ctypes.c_bool, ctypes.c_void_p, ctypes.c_double)(addr[1])
@@ -224,24 +238,15 @@ def exec_runner(fdm) -> ExecRunner | None:
     the frame-by-frame loop, for comparison)."""
     if os.environ.get("HINGELINE_PROPERTY_BINDING") == "1" or os.environ.get("HINGELINE_COMPILED_RUN") == "0":
         return None
-    import jsbsim
-
-    if getattr(jsbsim, "__version__", None) not in VERIFIED_VERSIONS:
-        return None
     if type(fdm).__basicsize__ != _EXEC_BASICSIZE:
         return None
-    path = getattr(getattr(jsbsim, "_jsbsim", None), "__file__", None)
-    if path is None:
+    addr = _symbols(_RUN, _VTABLE)
+    if addr is None:
         return None
-    try:
-        so = ctypes.CDLL(path)
-        fn = ctypes.cast(getattr(so, _RUN), ctypes.c_void_p).value
-        vtable = ctypes.cast(getattr(so, _VTABLE), ctypes.c_void_p).value
-    except (OSError, AttributeError):
-        return None
+    fn, vtable = addr
     word = ctypes.c_void_p.from_address
     exe = word(id(fdm) + _EXEC_PTR_OFFSET).value
-    if not (fn and vtable and exe) or word(id(fdm) + _EXEC_BASE_OFFSET).value != exe:
+    if not exe or word(id(fdm) + _EXEC_BASE_OFFSET).value != exe:
         return None
     if word(exe).value != vtable + _VPTR_SKIP:
         return None
@@ -341,35 +346,27 @@ class _Shim:
         return call
 
 
-_shim_cache: dict[str, object] = {}
-
-
+@functools.cache
 def _logger_lib():
-    """``(so, shim-or-None, console-vtable)`` for this JSBSim build, or ``None``."""
-    if "lib" in _shim_cache:
-        return _shim_cache["lib"]
+    """``(get_logger, release, shim, console_vptr)`` for this JSBSim build: ctypes calls of
+    ``GetLogger`` and of the ``shared_ptr`` destructor, the :class:`_Shim`, and the vtable
+    pointer of an ``FGLogConsole``; or ``None``."""
     import platform
 
-    import jsbsim
-
-    lib = None
-    path = getattr(getattr(jsbsim, "_jsbsim", None), "__file__", None)
     # x86-64 System V only: GetLogger returns its shared_ptr through a hidden pointer passed
     # as the first argument, which a ctypes call can pass (on AArch64 it goes in x8).
-    if (getattr(jsbsim, "__version__", None) in VERIFIED_VERSIONS and path is not None
-            and platform.machine() in ("x86_64", "AMD64")):
-        try:
-            so = ctypes.CDLL(path)
-            addr = {n: ctypes.cast(getattr(so, n), ctypes.c_void_p).value
-                    for n in (_GET_LOGGER, _SHARED_PTR_DTOR, _PYLOGGER_VTABLE, _CONSOLE_VTABLE)}
-            if all(addr.values()):
-                lib = (ctypes.CFUNCTYPE(None, ctypes.c_void_p)(addr[_GET_LOGGER]),
-                       ctypes.CFUNCTYPE(None, ctypes.c_void_p)(addr[_SHARED_PTR_DTOR]),
-                       _Shim(so, addr[_PYLOGGER_VTABLE]), addr[_CONSOLE_VTABLE] + _VPTR_SKIP)
-        except (OSError, AttributeError, LookupError):
-            lib = None
-    _shim_cache["lib"] = lib
-    return lib
+    if platform.machine() not in ("x86_64", "AMD64"):
+        return None
+    addr = _symbols(_GET_LOGGER, _SHARED_PTR_DTOR, _PYLOGGER_VTABLE, _CONSOLE_VTABLE)
+    if addr is None:
+        return None
+    get_logger, dtor, pylogger_vtable, console_vtable = addr
+    try:
+        shim = _Shim(_binding_library(), pylogger_vtable)
+    except (AttributeError, LookupError):
+        return None
+    return (ctypes.CFUNCTYPE(None, ctypes.c_void_p)(get_logger), ctypes.CFUNCTYPE(None, ctypes.c_void_p)(dtor),
+            shim, console_vtable + _VPTR_SKIP)
 
 
 def gil_free_logging() -> GilFreeLogging | None:
