@@ -520,6 +520,8 @@ def _batch_frames(runner, fns, p_in, p_st, p_pos, p_time, dt, cst, wrk, plant, c
             return why
 
 
+# Two functions, not one body compiled twice: numba's on-disk cache keys a function by its
+# name and signature, not by nogil, so the two variants need names of their own.
 @njit(cache=True, nogil=True)
 def _batch(runner, fns, p_in, p_st, p_pos, p_time, dt, cst, wrk, plant, ctx, n_sha, nsub, buf, pb,
            logbuf, scratch, ctl, fst, log_every, stop_frame, bar, run_first):

@@ -256,7 +256,6 @@ GREASE_WALTHER_A = (math.log10(math.log10(GREASE_NU40_MM2_S + 0.7))
 DRAG_EXPONENT = 2.0 / 3.0
 
 
-
 def _libm(name: str):
     """The C library's ``name`` (float64 → float64) called directly from compiled code, or
     ``None``. numba's ``math.exp``/``math.log`` reach glibc's ``__ieee754_exp``/``_log``
@@ -290,6 +289,7 @@ def _libm(name: str):
 #: exp and log for the per-frame SHA terms (viscosity, thermal decay); math's elsewhere
 _exp = _libm("exp") or math.exp
 _log = _libm("log") or math.log
+
 
 @njit(cache=True)
 def grease_viscosity_mm2_s(t_K):
