@@ -268,9 +268,9 @@ def test_ctrl_c_while_the_log_is_closed_keeps_the_log_and_the_summary(tmp_path, 
 
     close = ChunkedLogWriter.close
 
-    def interrupted_close(self):
+    def interrupted_close(self, **kw):
         os.kill(os.getpid(), signal.SIGINT)  # Python acts on it at its next instruction
-        return close(self)
+        return close(self, **kw)
 
     monkeypatch.setattr(ChunkedLogWriter, "close", interrupted_close)
     with warnings.catch_warnings(), pytest.raises(KeyboardInterrupt):

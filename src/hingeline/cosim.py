@@ -1004,7 +1004,7 @@ def fly(script, arch="ideal", *, alt_m=None, mach=None, properties=None, out_dir
             fmus.close()
     wall = _time.perf_counter() - wall0
     with _HeldInterrupt() as late:  # what was flown reaches the disk, Ctrl-C or not
-        log = writer.close()
+        log = writer.close(lazy=True)
         effects = sched.close(acc_speed) if sched is not None else ()
         src = sched.sources.record() if sched is not None and sched.sources is not None else None
         summary = _summary(path, arch, run, dt, wrk[_W_ACC:], env.record(), wall, effects, src)

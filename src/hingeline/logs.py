@@ -15,13 +15,18 @@ import json
 import os
 import shutil
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
-import pyarrow as pa
-import pyarrow.parquet as pq
 
 from .errors import HingelineError
+
+# pandas and pyarrow are imported where a table is built, written or read: a flight whose
+# log stays in memory and is never read (a sweep flight without kept logs) needs neither,
+# and they are ≈ 0.2 s of CPU in a cold sweep worker's first import.
+if TYPE_CHECKING:
+    import pandas as pd
+    import pyarrow as pa
 
 LOG_NAME = "log.parquet"
 PARTS_NAME = "log.parts"
@@ -61,18 +66,35 @@ PARQUET_OPTIONS = {"compression": "zstd", "compression_level": 1, "use_dictionar
 
 def parquet_options(schema: pa.Schema) -> dict:
     """:data:`PARQUET_OPTIONS` with byte-stream-split on the floating-point columns."""
+    import pyarrow as pa
+
     floats = [f.name for f in schema if pa.types.is_floating(f.type)]
     return {**PARQUET_OPTIONS, "use_byte_stream_split": floats}
 
 
 def atomic_write_parquet(path: Path, df: pd.DataFrame) -> None:
     """Write a DataFrame of numbers as Parquet with the log encoding, atomically."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
     table = pa.Table.from_pandas(df, preserve_index=False)
     pq.write_table(table, tmp, **parquet_options(table.schema))
     os.replace(tmp, path)
+
+
+def _arrow_array(c: np.ndarray) -> pa.Array:
+    """``pyarrow.array(c)`` of a numeric column, without the check for pandas objects that
+    imports pandas (a sweep worker keeping logs needs pyarrow, not pandas): the same values,
+    no nulls (NaN stays NaN), sharing the column's memory as ``pyarrow.array`` does."""
+    import pyarrow as pa
+
+    if c.dtype.kind not in "fiu" or not c.dtype.isnative:
+        return pa.array(c)
+    c = np.ascontiguousarray(c)
+    return pa.Array.from_buffers(pa.from_numpy_dtype(c.dtype), len(c), [None, pa.py_buffer(c)])
 
 
 class ChunkedLogWriter:
@@ -119,14 +141,19 @@ class ChunkedLogWriter:
         if unknown:
             raise HingelineError(f"dtypes: not log columns: {', '.join(sorted(unknown))}")
         self._types = [np.dtype(dtypes.get(c, np.float64)) for c in self.columns]
-        self._schema = pa.schema([(c, pa.from_numpy_dtype(t)) for c, t in zip(self.columns, self._types, strict=True)])
         self._background = bool(background)
         self._pool = None
         self._pending = None
         self._n_parts = 0
         self._pq = None
         self._tmp = None
+        self._schema = None
         if self.out_dir is not None:
+            import pyarrow as pa
+            import pyarrow.parquet  # noqa: F401  (here, not first in the writer thread)
+
+            self._schema = pa.schema([(c, pa.from_numpy_dtype(t))
+                                      for c, t in zip(self.columns, self._types, strict=True)])
             self.out_dir.mkdir(parents=True, exist_ok=True)
             parts = self.out_dir / PARTS_NAME
             if parts.exists():
@@ -162,14 +189,19 @@ class ChunkedLogWriter:
         self._submit(cols)
 
     def _table(self, block) -> pa.Table:
+        import pyarrow as pa
+
         # one contiguous run per column: a row block is transposed, a column list is as given
         cols = np.ascontiguousarray(block.T) if isinstance(block, np.ndarray) else block
         return pa.Table.from_arrays(
-            [pa.array(c if t == c.dtype else c.astype(t)) for c, t in zip(cols, self._types, strict=True)],
+            [_arrow_array(c if t == c.dtype else c.astype(t)) for c, t in zip(cols, self._types, strict=True)],
             schema=self._schema)
 
     def _write(self, block, index: int) -> None:
         """Write one chunk: its Arrow IPC part, then its row group of the final file."""
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
         table = self._table(block)
         parts = self.out_dir / PARTS_NAME
         parts.mkdir(exist_ok=True)
@@ -222,9 +254,12 @@ class ChunkedLogWriter:
         self._pending = self._pool.submit(self._write, block, index)
         self._n_parts += 1
 
-    def close(self) -> pd.DataFrame | None:
+    def close(self, lazy: bool = False) -> pd.DataFrame | MemoryLog | None:
         """Flush; in memory return the log, on disk finish ``log.parquet`` atomically (and
-        return None: read it with :func:`read_log` when needed)."""
+        return None: read it with :func:`read_log` when needed).
+
+        ``lazy``: in memory, return the rows as a :class:`MemoryLog`, made a DataFrame only
+        if asked (a sweep flight's log is never read, and pandas need not be imported)."""
         try:
             self.flush()
             self._wait()
@@ -234,9 +269,10 @@ class ChunkedLogWriter:
                 self._pool = None
         if self.out_dir is None:
             data = np.concatenate(self._memory) if self._memory else np.zeros((0, len(self.columns)))
-            df = pd.DataFrame(data, columns=self.columns)
-            narrow = {c: t for c, t in zip(self.columns, self._types, strict=True) if t != np.float64}
-            return df.astype(narrow) if narrow else df
+            log = MemoryLog(data, self.columns, self._types)
+            return log if lazy else log.frame()
+        import pyarrow.parquet as pq
+
         final = self.out_dir / LOG_NAME
         if self._pq is None:
             self._pq = pq.ParquetWriter(self._tmp, self._schema, **parquet_options(self._schema))
@@ -248,11 +284,30 @@ class ChunkedLogWriter:
         return None
 
 
+class MemoryLog:
+    """The rows of a log kept in memory, until :meth:`frame` makes them a DataFrame."""
+
+    __slots__ = ("columns", "data", "types")
+
+    def __init__(self, data: np.ndarray, columns, types):
+        self.data, self.columns, self.types = data, list(columns), list(types)
+
+    def frame(self) -> pd.DataFrame:
+        import pandas as pd
+
+        df = pd.DataFrame(self.data, columns=self.columns)
+        narrow = {c: t for c, t in zip(self.columns, self.types, strict=True) if t != np.float64}
+        return df.astype(narrow) if narrow else df
+
+
 def read_log(path, columns=None) -> pd.DataFrame:
     """Read a flight log: a ``log.parquet`` file, a run directory, or a partial ``log.parts``.
 
     ``columns`` reads only those columns (Parquet is columnar: the others are not decoded).
     """
+    import pandas as pd
+    import pyarrow as pa
+
     p = Path(path)
     if p.is_dir():
         if (p / LOG_NAME).is_file():
@@ -274,6 +329,9 @@ def read_log(path, columns=None) -> pd.DataFrame:
 def _read_parts(parts: Path, columns=None) -> pd.DataFrame:
     """The complete chunks of an unfinished log: Arrow IPC parts (``part-*.arrow``), or the
     Parquet parts (``part-*.parquet``) that earlier versions wrote."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
     tables = []
     for f in sorted(parts.glob("part-*")):
         if f.suffix == ".arrow":

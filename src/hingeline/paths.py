@@ -32,6 +32,29 @@ def data_file(name: str) -> Path:
     return p
 
 
+def data_table(name: str) -> dict:
+    """A packaged CSV file as ``{column: numpy array}``: float64 where every value is a
+    number, str otherwise.
+
+    The csv module, not pandas: sizing an EMA or EHA reads the motor and pump catalogs in
+    every sweep worker, which would otherwise import pandas (≈ 0.16 s of CPU) for 20 rows.
+    """
+    import csv
+
+    import numpy as np
+
+    with open(data_file(name), newline="") as f:
+        header, *rows = list(csv.reader(f))
+    out = {}
+    for j, col in enumerate(header):
+        cells = [r[j] for r in rows]
+        try:
+            out[col] = np.array([float(c) for c in cells])
+        except ValueError:
+            out[col] = np.array(cells, dtype=str)
+    return out
+
+
 def resolve_script(script, root: Path | None = None) -> Path:
     """A script path as given, or relative to the root (``doublet`` → ``scripts/doublet.xml``)."""
     root = Path(root) if root is not None else jsbsim_root()

@@ -12,12 +12,14 @@ import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import pandas as pd
-
-from .logs import LOG_NAME, SUMMARY_NAME, atomic_write_json
+from .logs import LOG_NAME, SUMMARY_NAME, MemoryLog, atomic_write_json
 from .surfaces import SURFACE_IDS
 from .units import FT_TO_M, LB_TO_KG, PSF_TO_PA, RANKINE_TO_K
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["LOG_NAME", "SOURCE_FIELDS", "STATE", "STATE_COLUMNS", "SUMMARY_NAME", "SUPPLY_FIELDS",
            "SURFACE_FIELDS", "BatterySummary", "Envelope", "FailureEffect", "Flight", "FmuInfo",
@@ -366,7 +368,7 @@ class Flight:
     """The result of one flight: its log, summary and status.
 
     With an output directory the log stays on disk until :attr:`log` is first read, so a
-    long mission never has to fit in memory.
+    long mission never has to fit in memory; without, its rows become a DataFrame then.
     """
 
     script: str
@@ -374,12 +376,14 @@ class Flight:
     status: str
     message: str
     summary: Summary
-    _log: pd.DataFrame | None = field(default=None, repr=False)
+    _log: pd.DataFrame | MemoryLog | None = field(default=None, repr=False)
     out_dir: Path | None = None
 
     @property
     def log(self) -> pd.DataFrame:
-        if self._log is None and self.out_dir is not None:
+        if isinstance(self._log, MemoryLog):
+            self._log = self._log.frame()
+        elif self._log is None and self.out_dir is not None:
             from .logs import read_log
 
             self._log = read_log(self.out_dir)

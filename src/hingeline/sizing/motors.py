@@ -116,31 +116,30 @@ def catalog_table() -> dict[str, np.ndarray]:
     Returns a dict ``{variable: array}`` plus ``"model"`` (names), for the motors used in
     the fit (the force-ventilated one excluded, see module doc).
     """
-    import pandas as pd
+    from ..paths import data_table
 
-    from ..paths import data_file
-
-    df = pd.read_csv(data_file("pm_servo_motors_parvex_nx.csv"))
-    df = df[~df["model"].str.endswith("*")].reset_index(drop=True)
-    s = CATALOG_VOLTAGE_V / df["supply_voltage_Vrms"].to_numpy(float)  # rewinding to 400 V
-    ke_krpm = df["back_emf_Vrms_per_krpm"].to_numpy(float) * s
+    t = data_table("pm_servo_motors_parvex_nx.csv")
+    fit = ~np.char.endswith(t["model"], "*")
+    cat = {k: v[fit] for k, v in t.items()}
+    s = CATALOG_VOLTAGE_V / cat["supply_voltage_Vrms"]  # rewinding to 400 V
+    ke_krpm = cat["back_emf_Vrms_per_krpm"] * s
     speed = CATALOG_VOLTAGE_V / ke_krpm * 1000.0 * 2.0 * math.pi / S_PER_MIN
-    torque = df["peak_torque_Nm"].to_numpy(float)
-    flange = df["frame_diameter_or_flange_mm"].to_numpy(float) * 1e-3
-    length = df["length_mm"].to_numpy(float) * 1e-3
+    torque = cat["peak_torque_Nm"]
+    flange = cat["frame_diameter_or_flange_mm"] * 1e-3
+    length = cat["length_mm"] * 1e-3
     return {
-        "model": df["model"].to_numpy(str),
+        "model": cat["model"],
         "torque_max_Nm": torque,
         "speed_max_rad_s": speed,
         "power_max_W": POWER_FACTOR * torque * speed,
-        "mass_kg": df["mass_kg"].to_numpy(float),
+        "mass_kg": cat["mass_kg"],
         "volume_m3": flange**2 * length,
-        "torque_constant_Nm_A": df["torque_constant_Nm_per_Arms"].to_numpy(float) * s,
-        "resistance_ohm": df["winding_resistance_ohm"].to_numpy(float) * s * s,
-        "inertia_kgm2": df["rotor_inertia_kgm2"].to_numpy(float),
-        "current_cont_A": df["stall_current_Arms"].to_numpy(float) / s,
-        "current_max_A": df["peak_current_Arms"].to_numpy(float) / s,
-        "thermal_time_constant_s": df["thermal_time_constant_min"].to_numpy(float) * S_PER_MIN,
+        "torque_constant_Nm_A": cat["torque_constant_Nm_per_Arms"] * s,
+        "resistance_ohm": cat["winding_resistance_ohm"] * s * s,
+        "inertia_kgm2": cat["rotor_inertia_kgm2"],
+        "current_cont_A": cat["stall_current_Arms"] / s,
+        "current_max_A": cat["peak_current_Arms"] / s,
+        "thermal_time_constant_s": cat["thermal_time_constant_min"] * S_PER_MIN,
     }
 
 

@@ -54,16 +54,14 @@ def fit_power_law(x, y) -> PowerLaw:
 @cache
 def pump_laws() -> dict[str, PowerLaw]:
     """Power laws ``mass_kg``, ``inertia_kgm2``, ``case_volume_m3`` of displacement [m³/rev]."""
-    import pandas as pd
+    from ..paths import data_table
 
-    from ..paths import data_file
-
-    df = pd.read_csv(data_file("bent_axis_pumps_rexroth_a2fo.csv"))
-    d = df["displacement_cm3_per_rev"].to_numpy(float) * 1e-6
+    cat = data_table("bent_axis_pumps_rexroth_a2fo.csv")
+    d = cat["displacement_cm3_per_rev"] * 1e-6
     return {
-        "mass_kg": fit_power_law(d, df["mass_kg"]),
-        "inertia_kgm2": fit_power_law(d, df["inertia_kgm2"]),
-        "case_volume_m3": fit_power_law(d, df["case_volume_L"].to_numpy(float) * 1e-3),
+        "mass_kg": fit_power_law(d, cat["mass_kg"]),
+        "inertia_kgm2": fit_power_law(d, cat["inertia_kgm2"]),
+        "case_volume_m3": fit_power_law(d, cat["case_volume_L"] * 1e-3),
     }
 
 

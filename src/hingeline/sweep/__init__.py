@@ -26,8 +26,7 @@ import time
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from ..config import ArchitectureSpec, architecture, architecture_spec, coefficients_of, failures_of
 from ..errors import HingelineError, check_choice
@@ -50,6 +49,11 @@ from .storage import (
     read_sweep,
     store,
 )
+
+# pandas only where a table is made or read (storage, maps): a worker that unpickles
+# fly_point imports this package and must not pay for it.
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = [
     "CACHE_VERSION", "EXIT_ALL_FAILED", "POINT_KEYS", "STATUS_OK", "SweepResult", "SweepSpec",

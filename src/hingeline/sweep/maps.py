@@ -5,12 +5,15 @@ from __future__ import annotations
 import os
 import threading
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from ..surfaces import SURFACE_IDS
 from .storage import STATUS_OK
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def envelope_figures(table: pd.DataFrame, out_dir, quantity: str = "force_peak_N") -> list[Path]:

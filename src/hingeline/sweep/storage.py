@@ -13,15 +13,20 @@ import json
 import shutil
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from ..errors import HingelineError
 from ..logs import LOG_NAME, SUMMARY_NAME, atomic_write_bytes
 from ..surfaces import SURFACE_IDS
 from .cache import CACHE_VERSION
 from .points import POINT_KEYS
+
+# pandas only in the functions that make, write or read the table: a sweep worker imports
+# this module (through the package) and never needs it.
+if TYPE_CHECKING:
+    import pandas as pd
 
 STATUS_OK = "ok"
 TABLE_NAME = "sweep.parquet"
@@ -132,6 +137,8 @@ def assemble(tasks: list[dict], docs: Mapping[str, Mapping]) -> pd.DataFrame:
 
     Tasks without a record (interrupted) are left out.
     """
+    import pandas as pd
+
     input_cols = ["alt_m", "mach"]
     for k in POINT_KEYS:
         if k not in input_cols and any(k in t["point"] for t in tasks):
@@ -155,6 +162,8 @@ def atomic_parquet(path: Path, df: pd.DataFrame) -> None:
 
 def read_sweep(out_dir) -> pd.DataFrame:
     """Read ``DIR/sweep.parquet``."""
+    import pandas as pd
+
     p = Path(out_dir)
     p = p / TABLE_NAME if p.is_dir() else p
     if not p.is_file():
