@@ -387,6 +387,18 @@ def _sha_config(params, work, state, j, h):
         work[W_SB, j] = mass / h + c
 
 
+@njit(inline="always")
+def _sha_configure(params, work, state, n_sha, h):
+    """:func:`_sha_config` of every SHA, and whether every chamber is active (``W_SPL``)."""
+    pl = 1.0
+    for j in range(n_sha):
+        _sha_config(params, work, state, j, h)
+        if work[W_SKA, j] != 1.0 or work[W_SF1, j] != work[W_SL1, j]:
+            pl = 0.0
+    work[W_SCF, 0] = h
+    work[W_SPL, 0] = pl
+
+
 # -- SHA lanes: every SHA of a plant advanced together, one lane each ----------------------
 # With unlimited pumps, all chambers active and a mass (or bypass damping) on every piston,
 # the SHA sub-step is the same branch-free arithmetic for every actuator: written as a loop
@@ -399,8 +411,8 @@ def _sha_config(params, work, state, j, h):
 # Lane rows (L lanes, the drive lanes' width): state and sums, frame inputs and viscosity
 # terms (per frame), constants (filled when the chamber configuration or the sub-step changes).
 (Q_X, Q_W, Q_EIN, Q_EHEAT, Q_EOUT, Q_FSUM, Q_XC, Q_FE, Q_C2T, Q_CR2, Q_C1DP, Q_KS, Q_KP, Q_AMAX,
- Q_IAP, Q_DPST, Q_B, Q_SBM, Q_CQR, Q_AP, Q_IALK) = range(21)
-NQ = 21
+ Q_IAP, Q_DPST, Q_B, Q_SBM, Q_CQR, Q_AP, Q_IALK, Q_X0, Q_W0, Q_T) = range(24)
+NQ = 24
 
 
 @njit(inline="always")
@@ -428,71 +440,202 @@ def _sha_lanes_consts(params, work, k_spring, j0, cnt, dpst, lb):
         lb[Q_IALK * L + i] = params[P_IALK, j]
 
 
-@njit(cache=True, error_model="numpy")
-def _sha_lanes(work, h, nsub, j0, cnt, dpst, lb):
-    """SHA ``j0 .. j0 + cnt - 1`` (``cnt ≤ L``; plain: both systems at the rated
-    pressure rise ``dpst``, every chamber active, so the valve's whole opening meters)
-    over the frame's ``nsub`` sub-steps in the lanes of ``lb``."""
+@njit(inline="always")
+def _sha_lane_sub(lb, i, h, x, f):
+    """One sub-step of lane ``i`` of :func:`_sha_lanes` from position ``x`` under force ``f``."""
+    # run()'s SHA sub-step, its branch with an active chamber, b != 0 and plain (the
+    # metering share is 1, |A| 1 = |A|; the sign as a select: dpst - (-t) = dpst + t)
+    a = _clip(lb[Q_KP * L + i] * (lb[Q_XC * L + i] - x), lb[Q_AMAX * L + i])
+    iap = lb[Q_IAP * L + i]
+    pos = a >= 0.0
+    t = f * iap - lb[Q_SBM * L + i] * lb[Q_W * L + i]
+    dp = lb[Q_DPST * L + i] - t if pos else lb[Q_DPST * L + i] + t
+    adp = abs(dp)
+    am = abs(a)
+    den = am * adp
+    laminar = lb[Q_C2T * L + i] > den and den > 0.0
+    kq = am * lb[Q_CQR * L + i] * iap
+    k2t = kq * kq
+    k2l = k2t * den
+    # (both edge regimes evaluated, one selected: no branch in the lanes)
+    el = 4.0 * k2l * adp * math.sqrt(den * den + lb[Q_CR2 * L + i])
+    k2 = k2l if laminar else k2t
+    e = el if laminar else 4.0 * k2t * adp
+    b = lb[Q_B * L + i]
+    dd = k2 * b + math.sqrt(k2 * k2 * b * b + e)
+    v = (2.0 if pos else -2.0) * k2 * dp / dd
+    v = v if dd > 0.0 else 0.0
+    q = v * lb[Q_AP * L + i]
+    qs = abs(q) if dp >= 0.0 else 0.0
+    lf = 1.0 - am * lb[Q_IALK * L + i]
+    lf = lf if lf > 0.0 else 0.0
+    qt = qs + lb[Q_C1DP * L + i] * lf
+    lb[Q_EIN * L + i] += lb[Q_DPST * L + i] * qt
+    lb[Q_EHEAT * L + i] += qt
+    lb[Q_EOUT * L + i] += f * v
+    lb[Q_FSUM * L + i] += f
+    lb[Q_X * L + i] = x + h * v
+    lb[Q_W * L + i] = v
+
+
+@njit(inline="always")
+def _sha_lane_steps(lb, h, nsub):
+    """The ``nsub`` sub-steps of a frame for the ``L`` lanes of ``lb``."""
+    # Without a spring the force is the frame's load in every sub-step (F + 0 x = F, save
+    # for F = -0, where the sum is +0): taken as it is, x leaves the force's path.
+    free = True
     for i in range(L):
-        j = j0 + (i if i < cnt else 0)
-        c2 = work[W_C2, j]
-        cr = 2.0 * c2
-        lb[Q_X * L + i] = work[W_X, j]
-        lb[Q_W * L + i] = work[W_W, j]
-        lb[Q_EIN * L + i] = work[W_EIN, j]
-        lb[Q_EHEAT * L + i] = work[W_EHEAT, j]
-        lb[Q_EOUT * L + i] = work[W_EOUT, j]
-        lb[Q_FSUM * L + i] = work[W_FSUM, j]
-        lb[Q_XC * L + i] = work[W_XC, j]
-        lb[Q_FE * L + i] = work[W_FE, j]
-        lb[Q_C2T * L + i] = 2e4 * c2
-        lb[Q_CR2 * L + i] = cr * cr
-        lb[Q_C1DP * L + i] = work[W_C1, j] * dpst
-    for _ in range(nsub):
+        fe = lb[Q_FE * L + i]
+        free = free and lb[Q_KS * L + i] == 0.0 and (fe != 0.0 or math.copysign(1.0, fe) > 0.0)
+    if free:
+        for _ in range(nsub):
+            for i in range(L):
+                _sha_lane_sub(lb, i, h, lb[Q_X * L + i], lb[Q_FE * L + i])
+    else:
+        for _ in range(nsub):
+            for i in range(L):
+                x = lb[Q_X * L + i]
+                _sha_lane_sub(lb, i, h, x, lb[Q_FE * L + i] + lb[Q_KS * L + i] * x)
+
+
+@njit(cache=True, error_model="numpy", boundscheck=False)
+def _sha_frames(params, state, work, order, h, dt, nsub, n_sha, x_cmd, load, t_amb, out, lbuf):
+    """Every frame of a :func:`run` call for its SHA when they go as lanes (three or more,
+    unlimited pumps, every chamber active: the SHA are then independent of each other and of
+    the drives, and their configuration is constant over the call).
+
+    Frame by frame, for ``L`` SHA at a time: the set-up, the oil viscosity, the sub-steps
+    (:func:`_sha_lane_steps`) and the frame end (end stops, energies, thermal update,
+    outputs, the pumps' work) — run()'s operations for these SHA in the same order, so the
+    results are bit-identical to its per-SHA loops, with position, speed and temperature
+    kept in the lane rows from frame to frame instead of passing through state and work."""
+    m = _frames(x_cmd)
+    idt = 1.0 / dt
+    isub = 1.0 / nsub
+    dnom = params[P_DPST, 0]
+    ps = state[S_PS, 0]
+    ps2 = state[S_PS2, 0]
+    ng = (n_sha + L - 1) // L
+    for g in range(ng):
+        lb = lbuf[g * NQ * L:(g + 1) * NQ * L]
         for i in range(L):
-            # run()'s SHA sub-step, its branch with an active chamber, b != 0 and plain (the
-            # metering share is 1, |A| 1 = |A|; the sign as a select: dpst - (-t) = dpst + t)
-            x = lb[Q_X * L + i]
-            f = lb[Q_FE * L + i] + lb[Q_KS * L + i] * x
-            a = _clip(lb[Q_KP * L + i] * (lb[Q_XC * L + i] - x), lb[Q_AMAX * L + i])
-            iap = lb[Q_IAP * L + i]
-            pos = a >= 0.0
-            t = f * iap - lb[Q_SBM * L + i] * lb[Q_W * L + i]
-            dp = lb[Q_DPST * L + i] - t if pos else lb[Q_DPST * L + i] + t
-            adp = abs(dp)
-            am = abs(a)
-            den = am * adp
-            laminar = lb[Q_C2T * L + i] > den and den > 0.0
-            kq = am * lb[Q_CQR * L + i] * iap
-            k2t = kq * kq
-            k2l = k2t * den
-            # (both edge regimes evaluated, one selected: no branch in the lanes)
-            el = 4.0 * k2l * adp * math.sqrt(den * den + lb[Q_CR2 * L + i])
-            k2 = k2l if laminar else k2t
-            e = el if laminar else 4.0 * k2t * adp
-            b = lb[Q_B * L + i]
-            dd = k2 * b + math.sqrt(k2 * k2 * b * b + e)
-            v = (2.0 if pos else -2.0) * k2 * dp / dd
-            v = v if dd > 0.0 else 0.0
-            q = v * lb[Q_AP * L + i]
-            qs = abs(q) if dp >= 0.0 else 0.0
-            lf = 1.0 - am * lb[Q_IALK * L + i]
-            lf = lf if lf > 0.0 else 0.0
-            qt = qs + lb[Q_C1DP * L + i] * lf
-            lb[Q_EIN * L + i] += lb[Q_DPST * L + i] * qt
-            lb[Q_EHEAT * L + i] += qt
-            lb[Q_EOUT * L + i] += f * v
-            lb[Q_FSUM * L + i] += f
-            lb[Q_X * L + i] = x + h * v
-            lb[Q_W * L + i] = v
-    for i in range(cnt):
-        j = j0 + i
-        work[W_X, j] = lb[Q_X * L + i]
-        work[W_W, j] = lb[Q_W * L + i]
-        work[W_EIN, j] = lb[Q_EIN * L + i]
-        work[W_EHEAT, j] = lb[Q_EHEAT * L + i]
-        work[W_EOUT, j] = lb[Q_EOUT * L + i]
-        work[W_FSUM, j] = lb[Q_FSUM * L + i]
+            j = g * L + (i if g * L + i < n_sha else 0)
+            lb[Q_X * L + i] = state[S_X, j]
+            lb[Q_W * L + i] = state[S_W, j]
+            lb[Q_T * L + i] = state[S_T, j]
+    for k in range(m):
+        sum1 = 0.0  # flow drawn from each system, summed over the SHA and sub-steps
+        sum2 = 0.0
+        for g in range(ng):
+            j0 = g * L
+            cnt = min(L, n_sha - j0)
+            lb = lbuf[g * NQ * L:(g + 1) * NQ * L]
+            for i in range(L):
+                j = j0 + (i if i < cnt else 0)
+                u = int(order[j])
+                lb[Q_XC * L + i] = _at(x_cmd, k, u)
+                lb[Q_FE * L + i] = _at(load, k, u)
+                lb[Q_X0 * L + i] = lb[Q_X * L + i]
+                lb[Q_W0 * L + i] = lb[Q_W * L + i]
+                lb[Q_EIN * L + i] = 0.0
+                lb[Q_EHEAT * L + i] = 0.0
+                lb[Q_EOUT * L + i] = 0.0
+                lb[Q_FSUM * L + i] = 0.0
+                # oil viscosity at the frame-start temperature (as run(), which says why)
+                nu = (_exp(LN10 * _exp(LN10 * params[P_NU_A, j] - params[P_NU_B, j]
+                                       * _log(lb[Q_T * L + i]))) - 0.7) * 1e-6
+                c2 = params[P_KCR, j] * nu * nu
+                cr = 2.0 * c2
+                lb[Q_C2T * L + i] = 2e4 * c2
+                lb[Q_CR2 * L + i] = cr * cr
+                lb[Q_C1DP * L + i] = params[P_LK_NU, j] / nu * dnom
+            _sha_lane_steps(lb, h, nsub)
+            for i in range(cnt):
+                j = j0 + i
+                u = int(order[j])
+                ta = _at(t_amb, k, u)
+                x = lb[Q_X * L + i]
+                x0 = lb[Q_X0 * L + i]
+                w = lb[Q_W * L + i]
+                stopped = False
+                if x > params[P_XMAX, j]:
+                    x = params[P_XMAX, j]
+                    stopped = True
+                elif x < params[P_XMIN, j]:
+                    x = params[P_XMIN, j]
+                    stopped = True
+                if stopped:
+                    w = 0.0
+                v = (x - x0) * idt
+                gth = params[P_TH_G, j]
+                f_avg = lb[Q_FSUM * L + i] * isub
+                e_in = h * lb[Q_EIN * L + i]
+                e_out = f_avg * (x - x0) if stopped else h * lb[Q_EOUT * L + i]
+                eheat = lb[Q_EHEAT * L + i]
+                q_avg = eheat * isub
+                mass = params[P_MASS, j]
+                w = w if mass != 0.0 else v
+                kin = 0.5 * mass * w * w
+                w0 = lb[Q_W0 * L + i]
+                dkin = kin - 0.5 * mass * w0 * w0
+                gf = params[P_FLOW_HC, j] * q_avg
+                gt = gth + gf
+                t_eq = ((e_in - e_out - dkin) * idt + gth * ta + gf * params[P_T_SUP, j]) / gt
+                t = t_eq + (lb[Q_T * L + i] - t_eq) * _exp(-dt * gt / params[P_TH_C, j])
+                lb[Q_X * L + i] = x
+                lb[Q_W * L + i] = w
+                lb[Q_T * L + i] = t
+                q1 = work[W_SF1, j] * eheat
+                q2 = eheat - q1  # system 2's share of the flow drawn
+                sum1 += q1
+                sum2 += q2
+                out[O_Q1, k, u] = q1 * isub
+                out[O_Q2, k, u] = q2 * isub
+                out[O_P1, k, u] = ps
+                out[O_P2, k, u] = ps2 if params[P_NCH, j] == 2.0 else math.nan
+                out[O_X, k, u] = x
+                out[O_V, k, u] = v
+                out[O_F, k, u] = f_avg
+                out[O_PIN, k, u] = e_in * idt
+                out[O_POUT, k, u] = e_out * idt
+                out[O_PLOSS, k, u] = (e_in - e_out - dkin) * idt
+                out[O_T, k, u] = t
+                out[O_Q, k, u] = q_avg
+                out[O_DC, k, u] = 0.0
+                out[O_KIN, k, u] = kin
+                out[O_TW, k, u] = math.nan
+                out[O_TO, k, u] = t
+                out[O_CP1, k, u] = math.nan
+                out[O_CP2, k, u] = math.nan
+                out[O_TW1, k, u] = math.nan
+                out[O_TW2, k, u] = math.nan
+                out[O_FF, k, u] = math.nan
+            for i in range(cnt, L):
+                # the padding lanes follow their first lane (finite values, results dropped)
+                lb[Q_X * L + i] = lb[Q_X * L]
+                lb[Q_W * L + i] = lb[Q_W * L]
+                lb[Q_T * L + i] = lb[Q_T * L]
+        # an unlimited pump gives what is drawn at the nominal pressure
+        ep1 = h * dnom * sum1
+        ep2 = h * dnom * sum2
+        state[S_EP1, 0] += ep1
+        state[S_EP2, 0] += ep2
+        state[S_ED1, 0] += ep1
+        state[S_ED2, 0] += ep2
+        for j in range(n_sha):
+            u = int(order[j])
+            out[O_PP1, k, u] = ep1 * idt
+            out[O_PP2, k, u] = ep2 * idt
+    if m > 0:
+        for j in range(n_sha):
+            lb = lbuf[(j // L) * NQ * L:(j // L + 1) * NQ * L]
+            i = j % L
+            state[S_X, j] = lb[Q_X * L + i]
+            state[S_W, j] = lb[Q_W * L + i]
+            state[S_T, j] = lb[Q_T * L + i]
+            state[S_XR, j] = lb[Q_XC * L + i]
+            state[S_PS, j] = ps
+            state[S_PS2, j] = ps2
 
 
 @njit(inline="always")
@@ -1265,6 +1408,35 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
             ta = _at(t_amb, k, j)
             if not (math.isfinite(ta) and ta > 0.0):
                 return BAD_TAMB + 4 * k
+    # Three or more SHA with unlimited pumps and every chamber active go as lanes through every
+    # frame of the call (_sha_frames), before the drives' frames: an unlimited pump holds its
+    # system at the rated pressure, so the mode valves stay open, the chamber configuration is
+    # the call's and the SHA are independent of each other and of the drives. (The lanes'
+    # sub-step is one chain of two roots and a division for all of them, both edge regimes
+    # evaluated: one or two SHA go faster through the frame loop's per-SHA sub-steps, 7 mixed
+    # actuators with 2 SHA 0.43 s a 40-min mission against 0.47 s as lanes.)
+    ns = n_sha  # the SHA the frame loop below advances (none when the lanes did)
+    if m > 0 and n_sha >= 3 and not params[P_CLINE, 0] > 0.0 and not params[P_CLINE2, 0] > 0.0:
+        for md in (S_MD1, S_MD2):
+            if state[md, 0] != 1.0:
+                state[md, 0] = 1.0
+                work[W_SCF, 0] = 0.0
+        if work[W_SCF, 0] != h:
+            _sha_configure(params, work, state, n_sha, h)
+            lfill = True
+        lanes = work[W_SPL, 0] != 0.0
+        for j in range(n_sha):
+            lanes = lanes and _sha_lane_ok(work, j)
+        if lanes:
+            if lfill:
+                for j in range(0, n_sha, L):
+                    _sha_lanes_consts(params, work, k_spring, j, min(L, n_sha - j), params[P_DPST, 0],
+                                      lbuf[j * NQ:(j + L) * NQ])
+                if persist:
+                    work[W_LCS, 0] = h
+            _sha_frames(params, state, work, order, h, dt, nsub, n_sha, x_cmd, load, t_amb, out, lbuf)
+            ns = 0
+    j_lo = n_sha - ns  # first column of the frame loop
     xs = work[W_X]
     ws = work[W_W]
     zs = work[W_Z]
@@ -1308,7 +1480,7 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
     f_drag = 1.0
     for k in range(m):
         # frame set-up: inputs, state, temperature-dependent coefficients
-        for j in range(n):
+        for j in range(j_lo, n):
             u = int(order[j])
             xcs[j] = _at(x_cmd, k, u)
             fes[j] = _at(load, k, u)
@@ -1362,7 +1534,7 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
         # exp(ln 10 (A − B log10 T)) = exp(ln 10 A − B ln T) and 10^y = exp(ln 10 y): one log
         # and two exp cost 18 ns a SHA against 31 ns for log10 and two pow (ν within 7e-14,
         # the round-off of the double exponential)
-        for j in range(n_sha):
+        for j in range(ns):
             nu = (_exp(LN10 * _exp(LN10 * params[P_NU_A, j] - params[P_NU_B, j]
                                    * _log(state[S_T, j]))) - 0.7) * 1e-6
             c1[j] = params[P_LK_NU, j] / nu
@@ -1374,7 +1546,7 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
         pt = 0.0
         lim1 = False
         lim2 = False
-        if n_sha > 0:
+        if ns > 0:
             ps = state[S_PS, 0]
             ps2 = state[S_PS2, 0]
             lim1 = params[P_CLINE, 0] > 0.0
@@ -1393,14 +1565,8 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                     work[W_SCF, 0] = 0.0
             if work[W_SCF, 0] != h:
                 # (only when a mode valve, a failure or the sub-step changed)
-                pl = 1.0
-                for j in range(n_sha):
-                    _sha_config(params, work, state, j, h)
-                    if work[W_SKA, j] != 1.0 or work[W_SF1, j] != work[W_SL1, j]:
-                        pl = 0.0
-                work[W_SCF, 0] = h
-                work[W_SPL, 0] = pl
-                lfill = True
+                _sha_configure(params, work, state, n_sha, h)
+                work[W_LCS, 0] = 0.0  # the lanes' constant rows were for the old configuration
             plain = work[W_SPL, 0] != 0.0 and not (lim1 or lim2)
             s1 = SUPPLY_COLUMNS[0]
             s2 = SUPPLY_COLUMNS[1]
@@ -1426,27 +1592,7 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
         sbm = work[W_SBM]
         sbb = work[W_SB]
         sq1 = work[W_SQ1]  # (zeroed at reset and after each frame)
-        lanes = False
-        if n_sha >= 3 and plain:
-            # unlimited pumps, every chamber active: the systems' pressures are frame
-            # constants and the SHA independent within a frame, so they go through all the
-            # sub-steps as lanes (the same arithmetic as the loop below). The lanes' sub-step
-            # is one chain of two roots and a division for all of them (both edge regimes
-            # evaluated): one or two SHA go faster through the loop below (7 mixed actuators
-            # with 2 SHA: 0.43 s a 40-min mission against 0.47 s as lanes)
-            lanes = True
-            for j in range(n_sha):
-                lanes = lanes and _sha_lane_ok(work, j)
-            if lanes:
-                for j in range(0, n_sha, L):
-                    lb = lbuf[j * NQ:(j + L) * NQ]
-                    if lfill:
-                        _sha_lanes_consts(params, work, k_spring, j, min(L, n_sha - j), dnom, lb)
-                    _sha_lanes(work, h, nsub, j, min(L, n_sha - j), dnom, lb)
-                lfill = False
-                if persist:
-                    work[W_LCS, 0] = h
-        for _ in range(0 if (lanes or n_sha == 0) else nsub):
+        for _ in range(nsub if ns > 0 else 0):
             qd = 0.0
             dqd = 0.0
             qd2 = 0.0
@@ -1587,7 +1733,7 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
             if persist:
                 work[W_LCD, 0] = h
         # frame end: energies, thermal (exact exponential over the frame), outputs
-        for j in range(n):
+        for j in range(j_lo, n):
             u = int(order[j])
             ta = _at(t_amb, k, u)
             x = xs[j]
@@ -1722,7 +1868,7 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
             out[O_TW1, k, u] = tw1
             out[O_TW2, k, u] = tw2
             out[O_FF, k, u] = ff
-        if n_sha > 0:
+        if ns > 0:
             # an unlimited pump gives what is drawn at the nominal pressure
             if not lim1:
                 ed1 = h * dnom * sum1
