@@ -411,8 +411,11 @@ def _sha_configure(params, work, state, n_sha, h):
 # Lane rows (L lanes, the drive lanes' width): state and sums, frame inputs and viscosity
 # terms (per frame), constants (filled when the chamber configuration or the sub-step changes).
 (Q_X, Q_W, Q_EIN, Q_EHEAT, Q_EOUT, Q_FSUM, Q_XC, Q_FE, Q_C2T, Q_CR2, Q_C1DP, Q_KS, Q_KP, Q_AMAX,
- Q_IAP, Q_DPST, Q_B, Q_SBM, Q_CQR, Q_AP, Q_IALK, Q_X0, Q_W0, Q_T) = range(24)
-NQ = 24
+ Q_IAP, Q_DPST, Q_B, Q_SBM, Q_CQR, Q_AP, Q_IALK, Q_X0, Q_W0, Q_T,
+ # _sha_frames: the frame end's constants, its inputs and intermediate values
+ Q_XMIN, Q_XMAX, Q_THG, Q_MASS, Q_FHC, Q_TSUP, Q_THC, Q_SF1, Q_TA, Q_NU, Q_V, Q_FAVG, Q_EI, Q_EO,
+ Q_QAVG, Q_KIN, Q_DKIN, Q_TEQ, Q_ARG, Q_DEC, Q_Q1, Q_KCR, Q_LKNU) = range(47)
+NQ = 47
 
 
 @njit(inline="always")
@@ -438,6 +441,16 @@ def _sha_lanes_consts(params, work, k_spring, j0, cnt, dpst, lb):
         lb[Q_CQR * L + i] = params[P_CQR, j]
         lb[Q_AP * L + i] = params[P_AP, j]  # (the whole piston: every chamber active)
         lb[Q_IALK * L + i] = params[P_IALK, j]
+        lb[Q_XMIN * L + i] = params[P_XMIN, j]
+        lb[Q_XMAX * L + i] = params[P_XMAX, j]
+        lb[Q_THG * L + i] = params[P_TH_G, j]
+        lb[Q_MASS * L + i] = params[P_MASS, j]
+        lb[Q_FHC * L + i] = params[P_FLOW_HC, j]
+        lb[Q_TSUP * L + i] = params[P_T_SUP, j]
+        lb[Q_THC * L + i] = params[P_TH_C, j]
+        lb[Q_SF1 * L + i] = work[W_SF1, j]
+        lb[Q_KCR * L + i] = params[P_KCR, j]
+        lb[Q_LKNU * L + i] = params[P_LK_NU, j]
 
 
 @njit(inline="always")
@@ -530,79 +543,102 @@ def _sha_frames(params, state, work, order, h, dt, nsub, n_sha, x_cmd, load, t_a
             j0 = g * L
             cnt = min(L, n_sha - j0)
             lb = lbuf[g * NQ * L:(g + 1) * NQ * L]
+            # (lanes past cnt repeat the first SHA: their inputs are lane 0's)
             for i in range(L):
                 j = j0 + (i if i < cnt else 0)
                 u = int(order[j])
                 lb[Q_XC * L + i] = _at(x_cmd, k, u)
                 lb[Q_FE * L + i] = _at(load, k, u)
+                lb[Q_TA * L + i] = _at(t_amb, k, u)
+            for i in range(cnt):
+                # oil viscosity at the frame-start temperature (as run(), which says why)
+                j = j0 + i
+                lb[Q_NU * L + i] = (_exp(LN10 * _exp(LN10 * params[P_NU_A, j] - params[P_NU_B, j]
+                                                     * _log(lb[Q_T * L + i]))) - 0.7) * 1e-6
+            for i in range(cnt, L):
+                lb[Q_NU * L + i] = lb[Q_NU * L]
+            # (the loops over L lanes without calls are vectorised, one SIMD lane each)
+            for i in range(L):
                 lb[Q_X0 * L + i] = lb[Q_X * L + i]
                 lb[Q_W0 * L + i] = lb[Q_W * L + i]
                 lb[Q_EIN * L + i] = 0.0
                 lb[Q_EHEAT * L + i] = 0.0
                 lb[Q_EOUT * L + i] = 0.0
                 lb[Q_FSUM * L + i] = 0.0
-                # oil viscosity at the frame-start temperature (as run(), which says why)
-                nu = (_exp(LN10 * _exp(LN10 * params[P_NU_A, j] - params[P_NU_B, j]
-                                       * _log(lb[Q_T * L + i]))) - 0.7) * 1e-6
-                c2 = params[P_KCR, j] * nu * nu
+                nu = lb[Q_NU * L + i]
+                c2 = lb[Q_KCR * L + i] * nu * nu
                 cr = 2.0 * c2
                 lb[Q_C2T * L + i] = 2e4 * c2
                 lb[Q_CR2 * L + i] = cr * cr
-                lb[Q_C1DP * L + i] = params[P_LK_NU, j] / nu * dnom
+                lb[Q_C1DP * L + i] = lb[Q_LKNU * L + i] / nu * dnom
             _sha_lane_steps(lb, h, nsub)
-            for i in range(cnt):
-                j = j0 + i
-                u = int(order[j])
-                ta = _at(t_amb, k, u)
+            # frame end: end stops, energies, the thermal update's equilibrium and decay
+            for i in range(L):
                 x = lb[Q_X * L + i]
                 x0 = lb[Q_X0 * L + i]
-                w = lb[Q_W * L + i]
-                stopped = False
-                if x > params[P_XMAX, j]:
-                    x = params[P_XMAX, j]
-                    stopped = True
-                elif x < params[P_XMIN, j]:
-                    x = params[P_XMIN, j]
-                    stopped = True
-                if stopped:
-                    w = 0.0
+                hi = x > lb[Q_XMAX * L + i]
+                lo = x < lb[Q_XMIN * L + i]
+                x = lb[Q_XMAX * L + i] if hi else (lb[Q_XMIN * L + i] if lo else x)
+                stopped = hi | lo
                 v = (x - x0) * idt
-                gth = params[P_TH_G, j]
+                gth = lb[Q_THG * L + i]
                 f_avg = lb[Q_FSUM * L + i] * isub
                 e_in = h * lb[Q_EIN * L + i]
                 e_out = f_avg * (x - x0) if stopped else h * lb[Q_EOUT * L + i]
-                eheat = lb[Q_EHEAT * L + i]
-                q_avg = eheat * isub
-                mass = params[P_MASS, j]
+                q_avg = lb[Q_EHEAT * L + i] * isub
+                mass = lb[Q_MASS * L + i]
+                w = 0.0 if stopped else lb[Q_W * L + i]
                 w = w if mass != 0.0 else v
                 kin = 0.5 * mass * w * w
                 w0 = lb[Q_W0 * L + i]
                 dkin = kin - 0.5 * mass * w0 * w0
-                gf = params[P_FLOW_HC, j] * q_avg
+                gf = lb[Q_FHC * L + i] * q_avg
                 gt = gth + gf
-                t_eq = ((e_in - e_out - dkin) * idt + gth * ta + gf * params[P_T_SUP, j]) / gt
-                t = t_eq + (lb[Q_T * L + i] - t_eq) * _exp(-dt * gt / params[P_TH_C, j])
+                lb[Q_TEQ * L + i] = ((e_in - e_out - dkin) * idt + gth * lb[Q_TA * L + i]
+                                     + gf * lb[Q_TSUP * L + i]) / gt
+                lb[Q_ARG * L + i] = -dt * gt / lb[Q_THC * L + i]
                 lb[Q_X * L + i] = x
                 lb[Q_W * L + i] = w
-                lb[Q_T * L + i] = t
-                q1 = work[W_SF1, j] * eheat
+                lb[Q_V * L + i] = v
+                lb[Q_FAVG * L + i] = f_avg
+                lb[Q_EI * L + i] = e_in
+                lb[Q_EO * L + i] = e_out
+                lb[Q_QAVG * L + i] = q_avg
+                lb[Q_KIN * L + i] = kin
+                lb[Q_DKIN * L + i] = dkin
+            for i in range(cnt):
+                lb[Q_DEC * L + i] = _exp(lb[Q_ARG * L + i])
+            for i in range(cnt, L):
+                lb[Q_DEC * L + i] = lb[Q_DEC * L]
+            for i in range(L):
+                t_eq = lb[Q_TEQ * L + i]
+                lb[Q_T * L + i] = t_eq + (lb[Q_T * L + i] - t_eq) * lb[Q_DEC * L + i]
+                lb[Q_Q1 * L + i] = lb[Q_SF1 * L + i] * lb[Q_EHEAT * L + i]
+            for i in range(cnt):
+                j = j0 + i
+                u = int(order[j])
+                eheat = lb[Q_EHEAT * L + i]
+                q1 = lb[Q_Q1 * L + i]
                 q2 = eheat - q1  # system 2's share of the flow drawn
                 sum1 += q1
                 sum2 += q2
+                e_in = lb[Q_EI * L + i]
+                e_out = lb[Q_EO * L + i]
+                t = lb[Q_T * L + i]
                 out[O_Q1, k, u] = q1 * isub
                 out[O_Q2, k, u] = q2 * isub
                 out[O_P1, k, u] = ps
                 out[O_P2, k, u] = ps2 if params[P_NCH, j] == 2.0 else math.nan
-                out[O_X, k, u] = x
-                out[O_V, k, u] = v
-                out[O_F, k, u] = f_avg
+                out[O_X, k, u] = lb[Q_X * L + i]
+                out[O_V, k, u] = lb[Q_V * L + i]
+                out[O_F, k, u] = lb[Q_FAVG * L + i]
                 out[O_PIN, k, u] = e_in * idt
                 out[O_POUT, k, u] = e_out * idt
-                out[O_PLOSS, k, u] = (e_in - e_out - dkin) * idt
+                out[O_PLOSS, k, u] = (e_in - e_out - lb[Q_DKIN * L + i]) * idt
                 out[O_T, k, u] = t
-                out[O_Q, k, u] = q_avg
+                out[O_Q, k, u] = lb[Q_QAVG * L + i]
                 out[O_DC, k, u] = 0.0
-                out[O_KIN, k, u] = kin
+                out[O_KIN, k, u] = lb[Q_KIN * L + i]
                 out[O_TW, k, u] = math.nan
                 out[O_TO, k, u] = t
                 out[O_CP1, k, u] = math.nan
@@ -1458,6 +1494,15 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
     c4 = work[W_C4]
     emech = work[W_EMECH]
     deco = work[W_DECO]
+    sia = work[W_SIA]
+    ska = work[W_SKA]
+    sw1 = work[W_SW1]
+    sf1 = work[W_SF1]
+    sl1 = work[W_SL1]
+    sl2 = work[W_SL2]
+    sbm = work[W_SBM]
+    sbb = work[W_SB]
+    sq1 = work[W_SQ1]  # (zeroed at reset and after each frame)
     # without a spring the force is constant over a frame: the work is F dx exactly and the
     # mean force F (the per-sub-step sums then only differ by round-off)
     spring = False
@@ -1478,7 +1523,9 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
     # at: the actuators of a frame share the bay temperature
     t_drag = math.nan
     f_drag = 1.0
-    for k in range(m):
+    # (no frame loop when the SHA lanes were the whole plant: even with nothing to advance, its
+    # iteration cost 105 ns, a tenth of a frame of 7 SHA)
+    for k in range(m if j_lo < n else 0):
         # frame set-up: inputs, state, temperature-dependent coefficients
         for j in range(j_lo, n):
             u = int(order[j])
@@ -1583,15 +1630,6 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
         ep2 = 0.0
         ed1 = 0.0
         ed2 = 0.0
-        sia = work[W_SIA]
-        ska = work[W_SKA]
-        sw1 = work[W_SW1]
-        sf1 = work[W_SF1]
-        sl1 = work[W_SL1]
-        sl2 = work[W_SL2]
-        sbm = work[W_SBM]
-        sbb = work[W_SB]
-        sq1 = work[W_SQ1]  # (zeroed at reset and after each frame)
         for _ in range(nsub if ns > 0 else 0):
             qd = 0.0
             dqd = 0.0
