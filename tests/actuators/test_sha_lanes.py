@@ -1,4 +1,4 @@
-"""The SHA lanes (kernel._sha_lanes): an actuator's outputs do not depend on the path it runs
+"""The SHA lanes (kernel._sha_frames): an actuator's outputs do not depend on the path it runs
 through. Ten SHA with a mass on the piston (two groups of lanes, the second padded) take the
 lanes; beside a massless SHA, which sends the whole plant through run()'s per-sub-step SHA
 loop (the general path, also that of finite pumps), the same ten must give the same numbers
@@ -50,3 +50,30 @@ def test_each_lane_is_the_scalar_sub_step(design, lane_inputs, channels, temp_K)
     vmax = np.array([d.requirement.speed_max_m_s for d in designs])
     assert np.all(np.abs(res["v_m_s"]).max(axis=0) > vmax)
     assert (res["flow_m3_s"] == 0.0).sum() > 50
+
+
+def test_lanes_at_end_stops_with_a_spring_and_signed_zero_loads(design, lane_inputs):
+    """The lanes' frame end (end stops as selects) and their two sub-step forms (with a spring
+    the force follows x; without, the load alone, which -0.0 loads must not change) against
+    run()'s per-SHA loops, bit for bit."""
+    sids = [SURFACE_IDS[i % len(SURFACE_IDS)] for i in range(N)]
+    designs = [design("sha", s, channels=2) for s in sids]
+    cmd, load = lane_inputs(300, np.array([d.requirement.stall_load_N for d in designs]), 0.02, 0.03, 0.3, DT)
+    load[::7] = -0.0  # whole frames of signed zeros: no spring, x leaves the force's path
+    stops = [(-0.008, 0.015)] * N  # inside the commanded travel: the rods reach both stops
+    massless = dataclasses.replace(designs[0].requirement, load_mass_kg=0.0)
+    free = size("sha", massless, channels=2)
+    runs = []
+    for spring in (None, np.linspace(0.0, 2e6, N)):
+        lanes = Plant(designs, substep_s=5e-4, stops_m=stops)
+        res = lanes.simulate(DT, cmd, load, 288.15, spring_N_m=spring)
+        scalar = Plant([*designs, free], substep_s=5e-4, stops_m=[*stops, (-0.1, 0.1)])
+        ref = scalar.simulate(DT, np.column_stack([cmd, cmd[:, 0]]), np.column_stack([load, 0.0 * load[:, 0]]),
+                              288.15, spring_N_m=None if spring is None else np.append(spring, 0.0))
+        for f in K.FIELDS:
+            if f not in ("pump1_power_W", "pump2_power_W"):
+                np.testing.assert_array_equal(res[f], ref[f][:, :N], err_msg=f"{f}, spring {spring is not None}")
+        x = res["x_m"]
+        assert (x == 0.015).sum() > 100 and (x == -0.008).sum() > 20  # both stops held, many frames
+        runs.append(x)
+    assert not np.array_equal(runs[0], runs[1])  # the spring moved the rods

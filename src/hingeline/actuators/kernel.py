@@ -455,7 +455,7 @@ def _sha_lanes_consts(params, work, k_spring, j0, cnt, dpst, lb):
 
 @njit(inline="always")
 def _sha_lane_sub(lb, i, h, x, f):
-    """One sub-step of lane ``i`` of :func:`_sha_lanes` from position ``x`` under force ``f``."""
+    """One sub-step of lane ``i`` of :func:`_sha_frames` from position ``x`` under force ``f``."""
     # run()'s SHA sub-step, its branch with an active chamber, b != 0 and plain (the
     # metering share is 1, |A| 1 = |A|; the sign as a select: dpst - (-t) = dpst + t)
     a = _clip(lb[Q_KP * L + i] * (lb[Q_XC * L + i] - x), lb[Q_AMAX * L + i])
@@ -1392,7 +1392,7 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
     Independent actuators are interleaved so that they overlap in the CPU pipeline instead
     of each waiting on its own serial chain: three or more SHA with unlimited pumps and
     every chamber active, and the EMA/EHA, go ``L`` at a time through all the sub-steps of
-    a frame, one SIMD lane each (:func:`_sha_lanes`, :func:`_drive_lanes`,
+    a frame, one SIMD lane each (:func:`_sha_frames`, :func:`_drive_lanes`,
     :func:`_dual_lanes`); otherwise (a finite pump, whose pressure the SHA share every
     sub-step; a chamber in bypass) the sub-steps are the outer loop and the SHA the inner.
 
