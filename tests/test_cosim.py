@@ -273,10 +273,16 @@ def test_ctrl_c_while_the_log_is_closed_keeps_the_log_and_the_summary(tmp_path, 
         return close(self, **kw)
 
     monkeypatch.setattr(ChunkedLogWriter, "close", interrupted_close)
-    with warnings.catch_warnings(), pytest.raises(KeyboardInterrupt):
-        warnings.simplefilter("ignore")
-        fly("doublet", "eha", out_dir=tmp_path, progress=False)
+    # Ctrl-C as in a terminal: a suite started in the background (`cmd &` in a shell without job
+    # control) inherits SIGINT ignored, and fly() rightly leaves an ignored SIGINT ignored
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with warnings.catch_warnings(), pytest.raises(KeyboardInterrupt):
+            warnings.simplefilter("ignore")
+            fly("doublet", "eha", out_dir=tmp_path, progress=False)
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    finally:
+        signal.signal(signal.SIGINT, old)
     assert json.loads((tmp_path / "summary.json").read_text())["status"] == "ok"
     assert len(pd.read_parquet(tmp_path / "log.parquet")) == 1200
     assert not list(tmp_path.glob(".log.parquet.tmp*")) and not (tmp_path / "log.parts").exists()
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler

@@ -1473,36 +1473,11 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
             _sha_frames(params, state, work, order, h, dt, nsub, n_sha, x_cmd, load, t_amb, out, lbuf)
             ns = 0
     j_lo = n_sha - ns  # first column of the frame loop
-    xs = work[W_X]
-    ws = work[W_W]
-    zs = work[W_Z]
-    xrs = work[W_XR]
-    xcs = work[W_XC]
-    fes = work[W_FE]
-    ein = work[W_EIN]
-    eout = work[W_EOUT]
-    eheat = work[W_EHEAT]
-    fsum = work[W_FSUM]
-    c1 = work[W_C1]
-    c2 = work[W_C2]
-    c3 = work[W_C3]
-    tas = work[W_TA]  # T_amb the friction coefficients c1..c3 were computed for (0: none)
-    dec = work[W_DEC]
-    hs = work[W_H]  # sub-step and frame the cached coefficients were computed for
-    dts = work[W_DT]
-    rts = work[W_RT]
-    c4 = work[W_C4]
-    emech = work[W_EMECH]
-    deco = work[W_DECO]
-    sia = work[W_SIA]
-    ska = work[W_SKA]
-    sw1 = work[W_SW1]
-    sf1 = work[W_SF1]
-    sl1 = work[W_SL1]
-    sl2 = work[W_SL2]
-    sbm = work[W_SBM]
-    sbb = work[W_SB]
-    sq1 = work[W_SQ1]  # (zeroed at reset and after each frame)
+    # (the work rows indexed in place, work[W_*, j]: a view of a row is an atomic reference-count
+    # increment and decrement, ≈ 12 ns, and there were 30 of them a call, i.e. a co-simulation
+    # frame. W_TA: the T_amb the friction coefficients c1..c3 were computed for (0: none);
+    # W_H, W_DT: the sub-step and frame the cached coefficients are for; W_SQ1 is zeroed at
+    # reset and after each frame.)
     # without a spring the force is constant over a frame: the work is F dx exactly and the
     # mean force F (the per-sub-step sums then only differ by round-off)
     spring = False
@@ -1510,15 +1485,15 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
         if k_spring[j] != 0.0:
             spring = True
     for j in range(n_sha, n):
-        if hs[j] != h or dts[j] != dt:
+        if work[W_H, j] != h or work[W_DT, j] != dt:
             # thermal decay over a frame of a drive (constant conductance); c1..c3 depend
             # on h: recompute them at the next frame
-            dec[j] = math.exp(-dt * params[P_TH_G, j] / params[P_TH_C, j])
+            work[W_DEC, j] = math.exp(-dt * params[P_TH_G, j] / params[P_TH_C, j])
             if params[P_OIL_C, j] > 0.0:
-                deco[j] = math.exp(-dt * params[P_OIL_G, j] / params[P_OIL_C, j])
-            hs[j] = h
-            dts[j] = dt
-            tas[j] = 0.0
+                work[W_DECO, j] = math.exp(-dt * params[P_OIL_G, j] / params[P_OIL_C, j])
+            work[W_H, j] = h
+            work[W_DT, j] = dt
+            work[W_TA, j] = 0.0
     # the screw's drag factor (two powers and a logarithm) of the last T_amb it was taken
     # at: the actuators of a frame share the bay temperature
     t_drag = math.nan
@@ -1529,22 +1504,22 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
         # frame set-up: inputs, state, temperature-dependent coefficients
         for j in range(j_lo, n):
             u = int(order[j])
-            xcs[j] = _at(x_cmd, k, u)
-            fes[j] = _at(load, k, u)
-            xs[j] = state[S_X, j]
-            ws[j] = state[S_W, j]
-            zs[j] = state[S_Z, j]
-            xrs[j] = state[S_XR, j]
-            ein[j] = 0.0
+            work[W_XC, j] = _at(x_cmd, k, u)
+            work[W_FE, j] = _at(load, k, u)
+            work[W_X, j] = state[S_X, j]
+            work[W_W, j] = state[S_W, j]
+            work[W_Z, j] = state[S_Z, j]
+            work[W_XR, j] = state[S_XR, j]
+            work[W_EIN, j] = 0.0
             work[W_EIN2, j] = 0.0
             work[W_EHEAT2, j] = 0.0
             work[W_FF, j] = 0.0
-            eout[j] = 0.0
-            eheat[j] = 0.0
-            fsum[j] = 0.0
-            emech[j] = 0.0
-            if n_sha <= j < jd and _at(t_amb, k, u) != tas[j]:
-                tas[j] = _at(t_amb, k, u)
+            work[W_EOUT, j] = 0.0
+            work[W_EHEAT, j] = 0.0
+            work[W_FSUM, j] = 0.0
+            work[W_EMECH, j] = 0.0
+            if n_sha <= j < jd and _at(t_amb, k, u) != work[W_TA, j]:
+                work[W_TA, j] = _at(t_amb, k, u)
                 b = params[P_B0, j]
                 if params[P_FRIC_C, j] != 0.0:
                     if _at(t_amb, k, u) != t_drag:
@@ -1552,9 +1527,9 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                     b *= f_drag
                 hb = 0.5 * h * b / params[P_J, j]
                 ka = h * params[P_KT, j] / params[P_J, j]
-                c1[j] = 1.0 - hb
-                c2[j] = 1.0 / (1.0 + hb + ka * params[P_KPW, j])
-                c3[j] = 1.0 / (1.0 + hb)
+                work[W_C1, j] = 1.0 - hb
+                work[W_C2, j] = 1.0 / (1.0 + hb + ka * params[P_KPW, j])
+                work[W_C3, j] = 1.0 / (1.0 + hb)
             if j >= jd:
                 # dual channel: a switch-over that is due, then the shaft of the channels
                 # that drive (inertia, bypass damping, leakage) and each winding's R(T)
@@ -1563,19 +1538,19 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                     state[S_SWC, j] = 0.0
                     set_channels(params, state, work, j, 1.0 if c == 1.0 else state[S_A1, j],
                                  1.0 if c == 2.0 else state[S_A2, j])
-                    ws[j] = state[S_W, j]
-                if _at(t_amb, k, u) != tas[j]:
+                    work[W_W, j] = state[S_W, j]
+                if _at(t_amb, k, u) != work[W_TA, j]:
                     if _at(t_amb, k, u) != t_drag:
                         t_drag, f_drag = _at(t_amb, k, u), drag_factor(_at(t_amb, k, u))
                     _dual_shaft(params, work, state, h, j, _at(t_amb, k, u), f_drag)
-                rts[j] = params[P_R, j] * (state[S_T, j] - T_CU0_K) * (1.0 / (T_R_REF_K - T_CU0_K))
+                work[W_RT, j] = params[P_R, j] * (state[S_T, j] - T_CU0_K) * (1.0 / (T_R_REF_K - T_CU0_K))
                 work[W_RT2, j] = params[P_R, j] * (state[S_T2, j] - T_CU0_K) * (1.0 / (T_R_REF_K - T_CU0_K))
             elif j >= n_sha:
                 # copper resistance at the winding temperature of the frame start
                 # (tau_th >> dt); the voltage-limited step's coefficient follows it
                 rt = params[P_R, j] * (state[S_T, j] - T_CU0_K) * (1.0 / (T_R_REF_K - T_CU0_K))
-                rts[j] = rt
-                c4[j] = 1.0 / (1.0 / c3[j] + h * params[P_KT, j] * params[P_KT, j] / (params[P_J, j] * rt))
+                work[W_RT, j] = rt
+                work[W_C4, j] = 1.0 / (1.0 / work[W_C3, j] + h * params[P_KT, j] * params[P_KT, j] / (params[P_J, j] * rt))
         # SHA oil viscosity at the frame-start oil temperature (Walther, ASTM D341):
         # leakage ∝ Δp/ν, laminar-transition pressure of the metering edges ∝ ν². As
         # exp(ln 10 (A − B log10 T)) = exp(ln 10 A − B ln T) and 10^y = exp(ln 10 y): one log
@@ -1584,8 +1559,8 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
         for j in range(ns):
             nu = (_exp(LN10 * _exp(LN10 * params[P_NU_A, j] - params[P_NU_B, j]
                                    * _log(state[S_T, j]))) - 0.7) * 1e-6
-            c1[j] = params[P_LK_NU, j] / nu
-            c2[j] = params[P_KCR, j] * nu * nu
+            work[W_C1, j] = params[P_LK_NU, j] / nu
+            work[W_C2, j] = params[P_KCR, j] * nu * nu
         # hydraulic systems: pressures, mode valves (frame-start pressure, with hysteresis;
         # a mode valve's spool takes tens of ms, longer than a frame), per-SHA constants
         ps = 0.0
@@ -1641,21 +1616,21 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
             d2 = ps2 - pt if lim2 else dnom
             d12 = d1 - d2
             for j in range(n_sha):
-                x = xs[j]
-                f = fes[j] + k_spring[j] * x
-                a = params[P_KP, j] * (xcs[j] - x)
+                x = work[W_X, j]
+                f = work[W_FE, j] + k_spring[j] * x
+                a = params[P_KP, j] * (work[W_XC, j] - x)
                 amax = params[P_AMAX, j]
-                a = _clip(a, amax)  # the (whole) valve opening; ska[j] of it meters
-                iap = sia[j]
-                w1 = sw1[j]
+                a = _clip(a, amax)  # the (whole) valve opening; work[W_SKA, j] of it meters
+                iap = work[W_SIA, j]
+                w1 = work[W_SW1, j]
                 # equal speeds of two active chambers: the mean of their pressure drops
                 dpst = d2 + w1 * d12
-                b = sbb[j]
+                b = work[W_SB, j]
                 if iap == 0.0:
                     # no chamber active: the bypass orifices damp the free rod, implicit
                     # in the new speed, m (v+ - v)/h = -F - c v+
-                    v = (params[P_MASS, j] / h * ws[j] - f) / b
-                    ws[j] = v
+                    v = (params[P_MASS, j] / h * work[W_W, j] - f) / b
+                    work[W_W, j] = v
                     qs = 0.0
                     dp = 0.0
                     adp = 0.0
@@ -1669,25 +1644,25 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                         # with a load mass (and a bypassed chamber's damping), the pressure
                         # drop at the implicit new speed (below)
                         sgn = 1.0 if a >= 0.0 else -1.0
-                        dp = dpst - sgn * (pl - sbm[j] * ws[j])
+                        dp = dpst - sgn * (pl - work[W_SBM, j] * work[W_W, j])
                     adp = abs(dp)
-                    am = abs(a) * ska[j]
+                    am = abs(a) * work[W_SKA, j]
                     # laminar-turbulent transition of each edge (Δp_e = Δp/2, D_H = √(4A/π)):
                     # q = C_q A √(Δp/ρ) (1 + (2 p_cr/Δp)²)^(-1/4), p_cr = ρ π Re_cr² ν² / (8 C_q² A)
                     # (with a load mass the factor is taken at the sub-step's first estimate of Δp)
                     den = am * adp
                     # only when 2e4 p_cr-ish > am |dp| is r = 2 p_cr/Δp > 1e-4 (the factor differs
                     # from 1 by > 1e-9); otherwise the edges are turbulent (factor 1)
-                    laminar = 2e4 * c2[j] > den and den > 0.0
+                    laminar = 2e4 * work[W_C2, j] > den and den > 0.0
                     if b == 0.0:
                         lam = 1.0
                         if laminar:
-                            r = 2.0 * c2[j] / den
+                            r = 2.0 * work[W_C2, j] / den
                             lam = 1.0 / math.sqrt(math.sqrt(1.0 + r * r))
                         sq = params[P_CQR, j] * math.sqrt(adp) * lam
                         # beyond stall the load drives the piston back into the pressure line:
                         # the flow reverses, none is drawn from (or credited to) the supply
-                        q = a * ska[j] * sq if dp >= 0.0 else -a * ska[j] * sq
+                        q = a * work[W_SKA, j] * sq if dp >= 0.0 else -a * work[W_SKA, j] * sq
                         v = q * iap
                     else:
                         # implicit in the new speed v+: p_L = (F + c v+ + m (v+ - v)/h)/A and
@@ -1703,15 +1678,15 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                             # quadratic multiplied through by S has the same root with k2 → k2 den
                             # and 4 k2 |g| → 4 k2 den |g| S; two square roots and one division
                             # instead of four divisions and three roots (the sub-step's cost)
-                            cr = 2.0 * c2[j]
+                            cr = 2.0 * work[W_C2, j]
                             k2 = k2 * den
                             e = 4.0 * k2 * adp * math.sqrt(den * den + cr * cr)
                         den = k2 * b + math.sqrt(k2 * k2 * b * b + e)
                         v = sgn * 2.0 * k2 * dp / den if den > 0.0 else 0.0
                         # flow into the active chambers, v A: A = A_p s_A (s_A = 1 or ½ exactly,
                         # as 1/A = 1/A_p or 2/A_p), a product where v/(1/A) was a division
-                        q = v * (params[P_AP, j] * ska[j])
-                        ws[j] = v
+                        q = v * (params[P_AP, j] * work[W_SKA, j])
+                        work[W_W, j] = v
                     qs = abs(q) if dp >= 0.0 else 0.0
                 # leakage: laminar through the lands, ∝ (p_s − p_t)/ν, from the centred
                 # value falling to 0 as the closing lands close (each valve half on its system)
@@ -1720,21 +1695,21 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                 if plain:
                     # both systems at the rated pressure, every chamber active: each system
                     # gives its share of the metered flow and of the leakage alike
-                    qt = qs + c1[j] * dpst * lf
-                    ein[j] += dpst * qt
-                    eheat[j] += qt
+                    qt = qs + work[W_C1, j] * dpst * lf
+                    work[W_EIN, j] += dpst * qt
+                    work[W_EHEAT, j] += qt
                 else:
-                    ql1 = c1[j] * d1 * lf * sl1[j]
-                    ql2 = c1[j] * d2 * lf * sl2[j]
-                    fs = sf1[j]
+                    ql1 = work[W_C1, j] * d1 * lf * work[W_SL1, j]
+                    ql2 = work[W_C1, j] * d2 * lf * work[W_SL2, j]
+                    fs = work[W_SF1, j]
                     q1 = qs * fs + ql1  # from system 1; the rest of qt from system 2
                     qt = qs + ql1 + ql2
-                    ein[j] += d2 * qt + d12 * q1
-                    eheat[j] += qt
-                    sq1[j] += q1
-                eout[j] += f * v
-                fsum[j] += f
-                xs[j] = x + h * v
+                    work[W_EIN, j] += d2 * qt + d12 * q1
+                    work[W_EHEAT, j] += qt
+                    work[W_SQ1, j] += q1
+                work[W_EOUT, j] += f * v
+                work[W_FSUM, j] += f
+                work[W_X, j] = x + h * v
                 if lim1:
                     qd += q1
                     # ∂q/∂p_s of the metering flow (turbulent) and of the leakage
@@ -1774,7 +1749,7 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
         for j in range(j_lo, n):
             u = int(order[j])
             ta = _at(t_amb, k, u)
-            x = xs[j]
+            x = work[W_X, j]
             x0 = state[S_X, j]
             # End stops, checked at the frame end: a rod driven past its travel (an air
             # load beyond what the actuator can hold) is stopped there; its motion and
@@ -1787,21 +1762,21 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                 x = params[P_XMIN, j]
                 stopped = True
             if stopped:
-                xs[j] = x
-                ws[j] = 0.0
-                xrs[j] = x
+                work[W_X, j] = x
+                work[W_W, j] = 0.0
+                work[W_XR, j] = x
             v = (x - x0) * idt
             gth = params[P_TH_G, j]
-            f_avg = fsum[j] * isub if (spring or j < n_sha) else fes[j]
+            f_avg = work[W_FSUM, j] * isub if (spring or j < n_sha) else work[W_FE, j]
             p1 = p2 = tw1 = tw2 = ff = math.nan  # per-channel outputs: dual drives only
             if j < n_sha:
-                e_in = h * ein[j]
-                e_out = f_avg * (x - x0) if stopped else h * eout[j]
-                q_avg = eheat[j] * isub
+                e_in = h * work[W_EIN, j]
+                e_out = f_avg * (x - x0) if stopped else h * work[W_EOUT, j]
+                q_avg = work[W_EHEAT, j] * isub
                 # the piston's (and surface's) kinetic energy; with no mass the frame-average
                 # speed is kept (the state of a massless piston is its position alone)
                 mass = params[P_MASS, j]
-                w = ws[j] if mass != 0.0 else v
+                w = work[W_W, j] if mass != 0.0 else v
                 kin = 0.5 * mass * w * w
                 dkin = kin - 0.5 * mass * state[S_W, j] * state[S_W, j]
                 gf = params[P_FLOW_HC, j] * q_avg
@@ -1812,19 +1787,19 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                 t_o = t
                 state[S_T, j] = t
                 state[S_W, j] = w
-                state[S_XR, j] = xcs[j]
+                state[S_XR, j] = work[W_XC, j]
                 p_dc = 0.0
             else:
                 dual = j >= jd
                 jm = work[W_JE, j] if dual else params[P_J, j]
-                w = ws[j]
+                w = work[W_W, j]
                 kin = 0.5 * jm * w * w
                 dkin = kin - 0.5 * jm * state[S_W, j] * state[S_W, j]
-                e_in = h * params[P_IETA_REU, j] * ein[j]
-                e_out = h * eout[j] if (spring and not stopped) else f_avg * (x - x0)
-                i2 = h * eheat[j] * idt  # frame-mean i^2
-                t_eq = ta + rts[j] * i2 / gth
-                t = t_eq + (state[S_T, j] - t_eq) * dec[j]
+                e_in = h * params[P_IETA_REU, j] * work[W_EIN, j]
+                e_out = h * work[W_EOUT, j] if (spring and not stopped) else f_avg * (x - x0)
+                i2 = h * work[W_EHEAT, j] * idt  # frame-mean i^2
+                t_eq = ta + work[W_RT, j] * i2 / gth
+                t = t_eq + (state[S_T, j] - t_eq) * work[W_DEC, j]
                 # Thermal runaway: the copper loss grows with temperature by
                 # R_ref i^2/(T_R_REF - T_CU0) per K; when that exceeds the conductance to
                 # the bay there is no equilibrium at this current. Booked, not hidden.
@@ -1840,7 +1815,7 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                     e_in2 = h * params[P_IETA_REU, j] * work[W_EIN2, j]
                     i2 = h * work[W_EHEAT2, j] * idt
                     t_eq = ta + work[W_RT2, j] * i2 / gth
-                    tw2 = t_eq + (state[S_T2, j] - t_eq) * dec[j]
+                    tw2 = t_eq + (state[S_T2, j] - t_eq) * work[W_DEC, j]
                     if params[P_R, j] * i2 * (1.0 / (T_R_REF_K - T_CU0_K)) >= gth:
                         state[S_RUN, j] += dt
                     state[S_T2, j] = tw2
@@ -1858,26 +1833,26 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                 if params[P_OIL_C, j] > 0.0:
                     # EHA oil node: the mechanical losses past the air gap (bearing
                     # friction, pump torque loss, leakage and throttling) heat the oil
-                    q_oil = (h * emech[j] - e_out - dkin) * idt
+                    q_oil = (h * work[W_EMECH, j] - e_out - dkin) * idt
                     to_eq = ta + q_oil / params[P_OIL_G, j]
-                    t_o = to_eq + (state[S_TOIL, j] - to_eq) * deco[j]
+                    t_o = to_eq + (state[S_TOIL, j] - to_eq) * work[W_DECO, j]
                     state[S_TOIL, j] = t_o
                     if t_o - params[P_LIM_O, j] > t_w - params[P_LIM_W, j]:
                         t = t_o  # temperature_K: the node nearest its limit
                 q_avg = 0.0
                 state[S_T, j] = t1
                 state[S_W, j] = w
-                state[S_XR, j] = xrs[j]
+                state[S_XR, j] = work[W_XR, j]
                 p_dc = e_in * idt
             state[S_X, j] = x
-            state[S_Z, j] = ps if j < n_sha else zs[j]
+            state[S_Z, j] = ps if j < n_sha else work[W_Z, j]
             if j < n_sha:
                 state[S_PS2, j] = ps2
-                q1 = sf1[j] * eheat[j] if plain else sq1[j]
-                q2 = eheat[j] - q1  # system 2's share of the flow drawn
+                q1 = work[W_SF1, j] * work[W_EHEAT, j] if plain else work[W_SQ1, j]
+                q2 = work[W_EHEAT, j] - q1  # system 2's share of the flow drawn
                 sum1 += q1
                 sum2 += q2
-                sq1[j] = 0.0
+                work[W_SQ1, j] = 0.0
                 out[O_Q1, k, u] = q1 * isub
                 out[O_Q2, k, u] = q2 * isub
                 out[O_P1, k, u] = ps
