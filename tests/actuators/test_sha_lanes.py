@@ -53,13 +53,12 @@ def test_each_lane_is_the_scalar_sub_step(design, lane_inputs, channels, temp_K)
 
 
 def test_lanes_at_end_stops_with_a_spring_and_signed_zero_loads(design, lane_inputs):
-    """The lanes' frame end (end stops as selects) and their two sub-step forms (with a spring
-    the force follows x; without, the load alone, which -0.0 loads must not change) against
-    run()'s per-SHA loops, bit for bit."""
+    """The lanes' frame end (end stops as selects) and their force, with and without a spring
+    and with -0.0 loads (F + k x, as run() adds it), against run()'s per-SHA loops, bit for bit."""
     sids = [SURFACE_IDS[i % len(SURFACE_IDS)] for i in range(N)]
     designs = [design("sha", s, channels=2) for s in sids]
     cmd, load = lane_inputs(300, np.array([d.requirement.stall_load_N for d in designs]), 0.02, 0.03, 0.3, DT)
-    load[::7] = -0.0  # whole frames of signed zeros: no spring, x leaves the force's path
+    load[::7] = -0.0  # whole frames of signed zeros (-0 + 0 x is +0 where x > 0)
     stops = [(-0.008, 0.015)] * N  # inside the commanded travel: the rods reach both stops
     massless = dataclasses.replace(designs[0].requirement, load_mass_kg=0.0)
     free = size("sha", massless, channels=2)

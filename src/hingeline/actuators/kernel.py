@@ -494,21 +494,12 @@ def _sha_lane_sub(lb, i, h, x, f):
 @njit(inline="always")
 def _sha_lane_steps(lb, h, nsub):
     """The ``nsub`` sub-steps of a frame for the ``L`` lanes of ``lb``."""
-    # Without a spring the force is the frame's load in every sub-step (F + 0 x = F, save
-    # for F = -0, where the sum is +0): taken as it is, x leaves the force's path.
-    free = True
-    for i in range(L):
-        fe = lb[Q_FE * L + i]
-        free = free and lb[Q_KS * L + i] == 0.0 and (fe != 0.0 or math.copysign(1.0, fe) > 0.0)
-    if free:
-        for _ in range(nsub):
-            for i in range(L):
-                _sha_lane_sub(lb, i, h, lb[Q_X * L + i], lb[Q_FE * L + i])
-    else:
-        for _ in range(nsub):
-            for i in range(L):
-                x = lb[Q_X * L + i]
-                _sha_lane_sub(lb, i, h, x, lb[Q_FE * L + i] + lb[Q_KS * L + i] * x)
+    # (a second loop with the force taken as the load where there is no spring, x off the
+    # force's path, measured no faster: the chain through the roots and the division binds)
+    for _ in range(nsub):
+        for i in range(L):
+            x = lb[Q_X * L + i]
+            _sha_lane_sub(lb, i, h, x, lb[Q_FE * L + i] + lb[Q_KS * L + i] * x)
 
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
