@@ -492,6 +492,20 @@ def _sha_lane_sub(lb, i, h, x, f):
 
 
 @njit(inline="always")
+def _book_pumps(state, out, order, k, n_sha, idt, ep1, ep2, ed1, ed2):
+    """Frame ``k``'s pump work ``ep`` and energy delivered ``ed`` of each system [J]: summed
+    into the state (column 0) and, as powers, into every SHA's outputs."""
+    state[S_EP1, 0] += ep1
+    state[S_EP2, 0] += ep2
+    state[S_ED1, 0] += ed1
+    state[S_ED2, 0] += ed2
+    for j in range(n_sha):
+        u = int(order[j])
+        out[O_PP1, k, u] = ep1 * idt
+        out[O_PP2, k, u] = ep2 * idt
+
+
+@njit(inline="always")
 def _sha_lane_steps(lb, h, nsub):
     """The ``nsub`` sub-steps of a frame for the ``L`` lanes of ``lb``."""
     # (a second loop with the force taken as the load where there is no spring, x off the
@@ -645,14 +659,7 @@ def _sha_frames(params, state, work, order, h, dt, nsub, n_sha, x_cmd, load, t_a
         # an unlimited pump gives what is drawn at the nominal pressure
         ep1 = h * dnom * sum1
         ep2 = h * dnom * sum2
-        state[S_EP1, 0] += ep1
-        state[S_EP2, 0] += ep2
-        state[S_ED1, 0] += ep1
-        state[S_ED2, 0] += ep2
-        for j in range(n_sha):
-            u = int(order[j])
-            out[O_PP1, k, u] = ep1 * idt
-            out[O_PP2, k, u] = ep2 * idt
+        _book_pumps(state, out, order, k, n_sha, idt, ep1, ep2, ep1, ep2)
     if m > 0:
         for j in range(n_sha):
             lb = lbuf[(j // L) * NQ * L:(j // L + 1) * NQ * L]
@@ -1880,14 +1887,7 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
             if not lim2:
                 ed2 = h * dnom * sum2
                 ep2 = ed2
-            state[S_EP1, 0] += ep1
-            state[S_EP2, 0] += ep2
-            state[S_ED1, 0] += ed1
-            state[S_ED2, 0] += ed2
-            for j in range(n_sha):
-                u = int(order[j])
-                out[O_PP1, k, u] = ep1 * idt
-                out[O_PP2, k, u] = ep2 * idt
+            _book_pumps(state, out, order, k, n_sha, idt, ep1, ep2, ed1, ed2)
     return OK
 
 
