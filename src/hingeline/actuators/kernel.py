@@ -1365,6 +1365,8 @@ def lane_words(n: int) -> int:
     """Words of the lane buffers (:func:`run`) a plant of ``n`` actuators needs at most,
     whatever its mix: ``L`` lanes of ``NQ`` rows per SHA group, ``NB1`` per drive group,
     ``NB2`` per dual-drive group, each kind's groups ``ceil(count/L)``."""
+    # (NB2 words an actuator bounds every kind's rows only while no kind has more rows)
+    assert max(NQ, NB1) <= NB2
     return NB2 * n + (NQ + NB1 + NB2) * (L - 1)
 
 
