@@ -82,6 +82,9 @@ def test_pool_and_dask_give_identical_tables(serial, script, tmp_path):
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
                       preload=["hingeline.sweep.execution"]) as cl, Client(cl) as client:
         assert all(client.run(lambda: "hingeline.cosim" in __import__("sys").modules).values())
+        # with every technology's kernels loaded by a doublet each
+        warmed = client.run(lambda: list(__import__("hingeline.sweep.execution", fromlist=["warmed"]).warmed))
+        assert all(w == [(a, "ok") for a in ("ideal", "sha", "ema", "eha")] for w in warmed.values()), warmed
         # and their statistical profiler off (its CPU is taken from the flights)
         assert not any(client.run(lambda dask_worker: "profile" in dask_worker.periodic_callbacks).values())
         t3 = run_sweep(POINTS, scripts=[script], architectures=ARCHS, out_dir=tmp_path / "dask",

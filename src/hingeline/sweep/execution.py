@@ -149,14 +149,39 @@ def _warm_parent() -> None:
         pass
 
 
+#: The built-in architectures a warmed Dask worker flies once (every technology's kernels).
+WARM_ARCHITECTURES = ("ideal", "sha", "ema", "eha")
+#: ``(architecture, status)`` of the warm-up flights this process flew (:func:`_warm_kernels`).
+warmed: list[tuple[str, str]] = []
+
+
+def _warm_kernels() -> None:
+    """Load the compiled kernels a sweep flight calls (numba's cache, or a compile) by one
+    doublet per technology, ≈ 0.1 s of CPU each: a worker's first flight of each technology
+    otherwise pays it inside the sweep. Every architecture of a technology (any sizing, any
+    configuration) calls the same kernels with the same argument types."""
+    try:
+        import warnings
+
+        from ..cosim import fly
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            for arch in WARM_ARCHITECTURES:
+                warmed.append((arch, fly("doublet", arch, on_failure="return").status))
+    except Exception:  # the first sweep flight will report the problem
+        pass
+
+
 #: The periodic callbacks of a Dask worker's statistical profiler (a stack sample every 10 ms).
 _PROFILER_CALLBACKS = ("profile", "profile-cycle")
 
 
 def dask_setup(worker) -> None:
     """Dask preload hook: ``dask worker ADDR --nthreads 1 --preload hingeline.sweep.execution``
-    (or ``LocalCluster(preload=[...])``) warms each worker as it starts — imports and
-    numba's compilation target (1.1–1.3 s of CPU) — instead of on its first sweep task.
+    (or ``LocalCluster(preload=[...])``) warms each worker as it starts — imports, numba's
+    compilation target and every technology's kernels (:func:`_warm_kernels`; 1.1–1.6 s of
+    CPU in all) — instead of on its first sweep tasks.
 
     It also leaves the worker's statistical profiler (``distributed.worker.profile``) off: a
     worker flying with it spends ≈ 2 % more CPU (measured side by side, two workers flying the
@@ -167,6 +192,7 @@ def dask_setup(worker) -> None:
     _warm_parent()
     callbacks = getattr(worker, "periodic_callbacks", None)  # a nanny's preload has none
     if callbacks is not None:
+        _warm_kernels()
         for name in _PROFILER_CALLBACKS:
             callbacks.pop(name, None)
 
