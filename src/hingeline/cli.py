@@ -8,6 +8,7 @@ Bad input is reported as one line on stderr with exit status 2, never a tracebac
 from __future__ import annotations
 
 import argparse
+import gc
 import importlib
 import pkgutil
 import sys
@@ -69,5 +70,16 @@ def main(argv: list[str] | None = None) -> int:
     return int(rc or 0)
 
 
+def run() -> int:
+    """The ``hingeline`` command: :func:`main`, then an exit without the interpreter's final
+    garbage collections over every object alive (numba's compiler state above all): they
+    took ≈ 0.4 s of every command that flew or replayed, measured from the last output to the
+    process's end (0.42 s → 0.05 s). Objects are still released, files closed and exit
+    handlers run; only the cyclic collector skips what exists now."""
+    rc = main()
+    gc.freeze()
+    return rc
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run())
