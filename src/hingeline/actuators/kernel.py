@@ -388,6 +388,15 @@ def _sha_config(params, work, state, j, h):
 
 
 @njit(inline="always")
+def _oil_viscosity_m2_s(params, j, t_K):
+    """Kinematic viscosity of SHA ``j``'s oil at ``t_K`` (Walther, ASTM D341:
+    ``log10 log10(ν_cSt + 0.7) = A − B log10 T``). As exp(ln 10 (A − B log10 T)) =
+    exp(ln 10 A − B ln T) and 10^y = exp(ln 10 y): one log and two exp, 18 ns a SHA against
+    31 ns for log10 and two pow (ν within 7e-14, the round-off of the double exponential)."""
+    return (_exp(LN10 * _exp(LN10 * params[P_NU_A, j] - params[P_NU_B, j] * _log(t_K))) - 0.7) * 1e-6
+
+
+@njit(inline="always")
 def _sha_configure(params, work, state, n_sha, h):
     """:func:`_sha_config` of every SHA, and whether every chamber is active (``W_SPL``)."""
     pl = 1.0
@@ -558,8 +567,7 @@ def _sha_frames(params, state, work, order, h, dt, nsub, n_sha, x_cmd, load, t_a
             for i in range(cnt):
                 # oil viscosity at the frame-start temperature (as run(), which says why)
                 j = j0 + i
-                lb[Q_NU * L + i] = (_exp(LN10 * _exp(LN10 * params[P_NU_A, j] - params[P_NU_B, j]
-                                                     * _log(lb[Q_T * L + i]))) - 0.7) * 1e-6
+                lb[Q_NU * L + i] = _oil_viscosity_m2_s(params, j, lb[Q_T * L + i])
             for i in range(cnt, L):
                 lb[Q_NU * L + i] = lb[Q_NU * L]
             # (the loops over L lanes without calls are vectorised, one SIMD lane each)
@@ -1551,14 +1559,10 @@ def run(ctx, n_sha, dt, nsub, x_cmd, load, t_amb, out):  # noqa: C901
                 rt = params[P_R, j] * (state[S_T, j] - T_CU0_K) * (1.0 / (T_R_REF_K - T_CU0_K))
                 work[W_RT, j] = rt
                 work[W_C4, j] = 1.0 / (1.0 / work[W_C3, j] + h * params[P_KT, j] * params[P_KT, j] / (params[P_J, j] * rt))
-        # SHA oil viscosity at the frame-start oil temperature (Walther, ASTM D341):
-        # leakage ∝ Δp/ν, laminar-transition pressure of the metering edges ∝ ν². As
-        # exp(ln 10 (A − B log10 T)) = exp(ln 10 A − B ln T) and 10^y = exp(ln 10 y): one log
-        # and two exp cost 18 ns a SHA against 31 ns for log10 and two pow (ν within 7e-14,
-        # the round-off of the double exponential)
+        # SHA oil viscosity at the frame-start oil temperature: leakage ∝ Δp/ν,
+        # laminar-transition pressure of the metering edges ∝ ν²
         for j in range(ns):
-            nu = (_exp(LN10 * _exp(LN10 * params[P_NU_A, j] - params[P_NU_B, j]
-                                   * _log(state[S_T, j]))) - 0.7) * 1e-6
+            nu = _oil_viscosity_m2_s(params, j, state[S_T, j])
             work[W_C1, j] = params[P_LK_NU, j] / nu
             work[W_C2, j] = params[P_KCR, j] * nu * nu
         # hydraulic systems: pressures, mode valves (frame-start pressure, with hysteresis;
