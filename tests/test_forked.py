@@ -64,6 +64,32 @@ def test_a_helper_prepares_at_once_in_another_process_and_finishes_with_what_it_
     assert p.returncode == 0 and p.stdout.split() == ["raised", "ok"], p.stderr
 
 
+def test_a_helper_sent_its_data_finishes_while_this_process_goes_on(tmp_path):
+    p = _python(f"""
+        import os, time
+        from pathlib import Path
+        from hingeline.forked import helper
+        done = Path({str(tmp_path / "finished")!r})
+        def finish(state, data):
+            done.write_text(str(state + data))
+            return os.getpid()
+        h = helper(lambda: 1, finish)
+        h.send(41)
+        for _ in range(1000):  # finished before result() was asked for
+            if done.exists() and done.read_text():
+                break
+            time.sleep(0.01)
+        assert done.read_text() == "42"
+        assert h.result() != os.getpid()
+        try:
+            h.send(1)
+        except RuntimeError:
+            print("once")
+        print("ok")
+    """)
+    assert p.returncode == 0 and p.stdout.split() == ["once", "ok"], p.stderr
+
+
 def test_a_child_error_is_raised_in_the_parent_and_its_warnings_issued_once():
     p = _python("""
         import warnings

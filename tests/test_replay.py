@@ -19,7 +19,7 @@ import pandas as pd
 import pytest
 
 from hingeline.errors import HingelineError
-from hingeline.replay import compare, read_recording, replay
+from hingeline.replay import compare, format_table, read_recording, replay
 from hingeline.supply import ElectricSupplyParams, HydraulicSupplyParams
 from hingeline.surfaces import SURFACE_IDS, surfaces
 
@@ -188,6 +188,53 @@ def test_streamed_chunks_equal_one_pass_and_compare_equals_single_replays(tmp_pa
         assert f.summary == dataclasses.replace(alone.summary, wall_time_s=f.summary.wall_time_s,
                                                 replay=f.summary.replay)
         pd.testing.assert_frame_equal(f.log, alone.log, check_exact=True)  # both read from disk
+
+
+def test_tables_derived_from_a_comparison_share_its_flights_and_logs(tmp_path):
+    """pandas deep-copies ``attrs`` into every derived table: the flights (with their logs
+    in memory) are shared instead, and the text table reads the same values."""
+    rec = read_recording(write_csv(recording(2.0), tmp_path / "r.csv"))
+    table = compare(rec, ["sha", "eha"], write_log=True)
+    flights = table.attrs["flights"]
+    assert len(flights) == 2 and all(len(f.log) == rec.n_rows for f in flights)
+    for derived in (table.head(), table["design"], table.copy(deep=True)):
+        assert derived.attrs["flights"] is flights
+    lines = format_table(table).splitlines()
+    assert len(lines) == 3
+    for line, r in zip(lines[1:], table.itertuples(index=False), strict=True):
+        assert line.split()[0] == r.design and float(line.split()[1]) == round(r.actuator_mass_kg, 1)
+
+
+def test_a_replay_loads_pandas_only_to_build_its_table(tmp_path):
+    """Reading a Parquet recording and replaying it through designs builds no DataFrame,
+    so pandas (≈ 0.15 s to import) is loaded only for the comparison table (fresh
+    interpreter: this one has pandas)."""
+    src = tmp_path / "rec" / "log.parquet"
+    src.parent.mkdir()
+    recording(duration_s=2.0, load_frac=0.5).to_parquet(src, index=False)
+    code = """
+        import json, sys, warnings
+        warnings.simplefilter("ignore")
+        import hingeline.replay as R
+        seen = {"import": "pandas" in sys.modules}
+        rec = R.read_recording(sys.argv[1], columns=())
+        seen["read"] = "pandas" in sys.modules
+        for k, d in rec.arrays(list(rec.columns)):
+            pass
+        seen["streamed"] = "pandas" in sys.modules
+        flights, _ = R._replay_all(rec, [(R._resolve_arch(a), None) for a in ("eha", "sha")], write_log=False)
+        seen["replayed"] = "pandas" in sys.modules
+        table = R.compare(rec, ["eha", "sha"], write_log=False, jobs=1)
+        seen["table"] = "pandas" in sys.modules
+        seen["rows"] = len(table)
+        seen["same"] = [f.summary.shaft_energy_J for f in flights] == list(table["shaft_energy_J"])
+        print(json.dumps(seen))
+    """
+    p = subprocess.run([sys.executable, "-c", textwrap.dedent(code), str(src)], capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert json.loads(p.stdout.strip().splitlines()[-1]) == {
+        "import": False, "read": False, "streamed": False, "replayed": False, "table": True, "rows": 2, "same": True}
 
 
 def test_logs_of_earlier_versions_replay_the_same(tmp_path):

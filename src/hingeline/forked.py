@@ -70,6 +70,10 @@ def run_forked(fn: Callable, items: Sequence) -> list:
     return _deliver(outcomes)
 
 
+#: ``result()`` called without data: the data came with ``send``.
+_UNSENT = object()
+
+
 class _Forked:
     """:func:`helper` in a forked child."""
 
@@ -92,24 +96,41 @@ class _Forked:
                 os._exit(0)
         os.close(to_r)
         os.close(back_w)
+        self._sent = False
 
-    def result(self, data):
-        pid, self._pid = self._pid, None
+    def send(self, data) -> None:
+        """Hand ``data`` to ``finish`` in the child, which starts on it; :meth:`result`
+        waits for the outcome (this process is free in between)."""
+        if self._sent:
+            raise RuntimeError("helper: data already sent")
+        self._sent = True
         try:
             _write(self._to, pickle.dumps(data, protocol=pickle.HIGHEST_PROTOCOL))
         except BrokenPipeError:
             pass  # the child ended: _receive says how
         except BaseException:
             os.close(self._to)
-            _end(pid, self._back)
+            pid, self._pid = self._pid, None
+            if pid is not None:
+                _end(pid, self._back)
             raise
         os.close(self._to)
+
+    def result(self, data=_UNSENT):
+        if data is not _UNSENT:
+            self.send(data)
+        elif not self._sent:
+            raise RuntimeError("helper: result() before send()")
+        pid, self._pid = self._pid, None
+        if pid is None:
+            raise RuntimeError("helper: its outcome was already taken or cancelled")
         return _deliver([_receive(self._back, pid)])[0]
 
     def cancel(self) -> None:
         if self._pid is not None:
             pid, self._pid = self._pid, None
-            os.close(self._to)
+            if not self._sent:
+                os.close(self._to)
             _end(pid, self._back)
 
 
@@ -118,8 +139,16 @@ class _Here:
 
     def __init__(self, prepare: Callable[[], object], finish: Callable):
         self._state, self._finish = prepare(), finish
+        self._data = _UNSENT
 
-    def result(self, data):
+    def send(self, data) -> None:
+        self._data = data
+
+    def result(self, data=_UNSENT):
+        if data is _UNSENT:
+            data, self._data = self._data, _UNSENT
+            if data is _UNSENT:
+                raise RuntimeError("helper: result() before send()")
         return self._finish(self._state, data)
 
     def cancel(self) -> None:
@@ -128,6 +157,9 @@ class _Here:
 
 def helper(prepare: Callable[[], object], finish: Callable[[object, object], object]):
     """``h.result(data)`` = ``finish(prepare(), data)``, with ``prepare()`` started now.
+
+    ``h.send(data)`` then ``h.result()`` is the same, with this process free to go on while
+    ``finish`` runs.
 
     In a forked child when :func:`can_fork` and more than one CPU is usable (``data`` and
     the result are pickled; errors and warnings come back as with :func:`run_forked`), else

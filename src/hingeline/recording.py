@@ -16,13 +16,16 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from .errors import HingelineError
 from .logs import LOG_NAME, SUMMARY_NAME
 from .surfaces import SURFACE_IDS
+
+if TYPE_CHECKING:  # (pandas is imported where a DataFrame is built: a replay streams arrays)
+    import pandas as pd
 
 #: Columns of a recording, besides time: required, and required per surface.
 REQUIRED = ("time_s", "alt_m", "mach")
@@ -105,6 +108,8 @@ class Recording:
     def chunks(self, columns: Sequence[str], rows: int | None = None):
         """``(first row, DataFrame of columns)`` for consecutive row ranges of ``rows``
         (default :data:`CHUNK_ROWS`)."""
+        import pandas as pd
+
         for k, a in self.arrays(columns, rows):
             yield k, pd.DataFrame(a, index=pd.RangeIndex(k, k + len(next(iter(a.values()), ()))), copy=False)
 
@@ -163,6 +168,8 @@ def read_recording(path, dt_s: float | None = None, columns: Sequence[str] | Non
     df = _read_csv(p) if csv else _read_parquet(p, columns)
     _validate(df, p.name, csv)
     if csv:
+        import pandas as pd
+
         df = df.apply(pd.to_numeric, errors="coerce")
     script, frame_dt, status = (p.name, None, "ok") if csv else _recorded_meta(p)
     df, step, resampled = _resample(df, p.name, dt_s, frame_dt)
@@ -191,11 +198,11 @@ def _read_streamed(p: Path, dt_s) -> Recording | None:
             have = f.schema_arrow.names
             if "time_s" not in have:
                 return None  # the in-memory path names what is missing
-            t = f.read(columns=["time_s"]).column(0).to_numpy()
+            t = _chunked_numpy(f.read(columns=["time_s"]).column(0))
             if len(t) < 2 or not np.issubdtype(t.dtype, np.floating):
                 return None
             script, frame_dt, status = _recorded_meta(p)
-            _, step, resampled = _resample(pd.DataFrame({"time_s": t}), p.name, dt_s, frame_dt)
+            step, resampled, _ = _sampling(t, dt_s, frame_dt)
             if resampled:
                 return None
             _validate_columns(have, p.name)
@@ -223,11 +230,39 @@ def _batches(f, cols, rows: int = CHUNK_ROWS):
     # One thread: a chunk's columns decode in ≈ 10 ms, and a replay's workers already keep
     # the cores busy (Arrow's pool there doubled their system time).
     for batch in f.iter_batches(batch_size=rows, columns=cols, use_threads=False):
-        yield k, {c: batch.column(i).to_numpy(zero_copy_only=False) for i, c in enumerate(batch.schema.names)}
+        yield k, {c: _numpy(batch.column(i)) for i, c in enumerate(batch.schema.names)}
         k += batch.num_rows
 
 
+def _numpy(a) -> np.ndarray:
+    """A pyarrow array as numpy, as ``a.to_numpy(zero_copy_only=False)`` gives it: a
+    fixed-width numeric array without nulls is a read-only view of its data buffer (taken
+    here directly: pyarrow's ``to_numpy`` imports pandas on its first call, ≈ 0.15 s that a
+    replay, which builds no DataFrame, need not pay)."""
+    dtype = _FIXED_WIDTH.get(str(a.type)) if a.null_count == 0 else None
+    if dtype is None:
+        return a.to_numpy(zero_copy_only=False)
+    out = np.frombuffer(a.buffers()[1], dtype=dtype, count=len(a), offset=a.offset * dtype.itemsize)
+    out.flags.writeable = False
+    return out
+
+
+def _chunked_numpy(c) -> np.ndarray:
+    """A pyarrow chunked array as one numpy array (:func:`_numpy` of each chunk)."""
+    parts = [_numpy(a) for a in c.chunks]
+    return parts[0] if len(parts) == 1 else np.concatenate(parts) if parts else np.zeros(0, dtype=float)
+
+
+#: Arrow's fixed-width numeric types (by name) and their numpy types.
+_FIXED_WIDTH = {name: np.dtype(t) for name, t in (
+    ("double", np.float64), ("float", np.float32), ("int64", np.int64), ("int32", np.int32),
+    ("int16", np.int16), ("int8", np.int8), ("uint64", np.uint64), ("uint32", np.uint32),
+    ("uint16", np.uint16), ("uint8", np.uint8))}
+
+
 def _read_csv(p: Path) -> pd.DataFrame:
+    import pandas as pd
+
     try:
         df = pd.read_csv(p)
     except (OSError, ValueError, pd.errors.ParserError) as e:
@@ -317,12 +352,12 @@ def _recorded_meta(p: Path) -> tuple[str, float | None, str]:
     return script, frame_dt, status
 
 
-def _resample(df: pd.DataFrame, name: str, dt_s: float | None, frame_dt: float | None):
-    """Uniform samples: as recorded, at ``dt_s``, or a decimated log back at its frame rate.
+def _sampling(t: np.ndarray, dt_s: float | None, frame_dt: float | None) -> tuple[float, bool, float]:
+    """How samples at times ``t`` become uniform: as recorded, at ``dt_s``, or a decimated
+    log back at its frame rate ``frame_dt``.
 
-    Returns ``(data, interval, resampled)``.
+    Returns ``(interval, resampled, first time of the resampled grid)``.
     """
-    t = df["time_s"].to_numpy(dtype=float)
     dts = np.diff(t)
     med = float(np.median(dts))
     uniform = float(np.max(np.abs(dts - med))) <= 1e-6 * max(med, 1e-9) + 1e-9
@@ -340,11 +375,24 @@ def _resample(df: pd.DataFrame, name: str, dt_s: float | None, frame_dt: float |
         if not step > 0:
             raise HingelineError(f"replay: dt: expected > 0, got {dt_s}")
         if not (uniform and abs(step - med) <= 1e-9 * med):
-            tn = t_first + step * np.arange(int(math.floor((t[-1] - t_first) / step + 1e-9)) + 1)
-            df = pd.DataFrame({c: np.interp(tn, t, df[c].to_numpy(dtype=float)) for c in df.columns})
-            df["time_s"] = tn
-            return df, step, True
-    return df, med, False
+            return step, True, t_first
+    return med, False, t_first
+
+
+def _resample(df: pd.DataFrame, name: str, dt_s: float | None, frame_dt: float | None):
+    """Uniform samples (:func:`_sampling`), interpolated linearly when resampled.
+
+    Returns ``(data, interval, resampled)``.
+    """
+    t = df["time_s"].to_numpy(dtype=float)
+    step, resampled, t_first = _sampling(t, dt_s, frame_dt)
+    if resampled:
+        import pandas as pd
+
+        tn = t_first + step * np.arange(int(math.floor((t[-1] - t_first) / step + 1e-9)) + 1)
+        df = pd.DataFrame({c: np.interp(tn, t, df[c].to_numpy(dtype=float)) for c in df.columns})
+        df["time_s"] = tn
+    return df, step, resampled
 
 
 def _engage_rule(columns) -> str:

@@ -34,13 +34,14 @@ import math
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 from numba import njit
 
 from .errors import HingelineError
 from .linkage import deflection_rad, rod_load_N, rod_position_m
+from .logs import MemoryLog
 from .recording import (
     Recording,
     read_recording,
@@ -59,6 +60,9 @@ from .records import (
 )
 from .surfaces import SURFACE_IDS, surfaces
 from .technologies import BUILTINS, FMU
+
+if TYPE_CHECKING:  # (pandas is imported where a table or a log is built, not to replay)
+    import pandas as pd
 
 DRIVES = ("auto", "cmd", "pos")
 #: Files of a replay through several designs.
@@ -260,12 +264,25 @@ def _replay_all(rec: Recording, designs, *, drive="auto", write_log=True, start=
             summary.write(out_dir)
         on_disk = out_dir is not None and write_log
         flights.append(Flight(rec.script, a.name, summary.status, summary.message, summary,
-                              r.log if r.log is not None else (None if on_disk else pd.DataFrame()),
+                              r.log if r.log is not None else (None if on_disk else _NO_LOG),
                               Path(out_dir) if out_dir is not None else None))
     curves = None
     if step:
         curves = {"time_s": t[::step], "T_bay_K": parts[0][0], "designs": [r.curves for r in results]}
     return flights, curves
+
+
+#: The log of a design replayed without one (an empty DataFrame when read).
+_NO_LOG = MemoryLog(np.empty((0, 0)), (), ())
+
+
+class _Shared(tuple):
+    """The flights on a comparison table's ``attrs``: pandas deep-copies ``attrs`` into
+    every table derived from it (a column, ``head()``, a format), and with the designs'
+    logs in memory that took 0.9 s per operation; derived tables share these instead."""
+
+    def __deepcopy__(self, memo):
+        return self
 
 
 def _stream(rec: Recording, runs: list[_Design], drive: str, write_log: bool, bay_recomputed: bool,
@@ -817,6 +834,9 @@ def _compare(rec, archs, labels, out_dir, write_log, drive, start, recompute_bay
     flights, curves = _replay_all(rec, archs, drive=drive, write_log=write_log, start=start,
                                   recompute_bay=recompute_bay, substep_s=substep_s, figure=drawing is not None,
                                   jobs=n_jobs)
+    out = Path(out_dir) if out_dir is not None else None
+    if drawing is not None:
+        drawing.send((curves, labels, out / COMPARISON_FIGURE_NAME, [a.name for a, _ in archs]))
     rows = []
     for (a, _), label, f in zip(archs, labels, flights, strict=True):
         s = f.summary
@@ -829,15 +849,17 @@ def _compare(rec, archs, labels, out_dir, write_log, drive, start, recompute_bay
         for sid in SURFACE_IDS:
             row[f"{sid}.energy_in_J"] = s.surface(sid).energy_in_J
         rows.append(row)
+    # (pandas' import, ≈ 0.15 s, falls here: while the helper draws, this process is idle)
+    import pandas as pd
+
     table = pd.DataFrame(rows)
-    if out_dir is not None:
+    if out is not None:
         from .logs import atomic_write_bytes
 
-        out = Path(out_dir)
         atomic_write_bytes(out / COMPARISON_TABLE_NAME, table.to_csv(index=False).encode())
-        if drawing is not None:
-            drawing.result((curves, labels, out / COMPARISON_FIGURE_NAME, [a.name for a, _ in archs]))
-    table.attrs["flights"] = flights
+    if drawing is not None:
+        drawing.result()
+    table.attrs["flights"] = _Shared(flights)
     table.attrs["jobs"] = n_jobs
     return table
 
@@ -944,7 +966,10 @@ def format_table(table: pd.DataFrame) -> str:
     lines = []
     hdr = f"{'design':<22}{'mass kg':>9}{'E_shaft kJ':>12}{'P_peak kW':>11}{'P_mean kW':>11}{'T_max °C':>10}  hottest"
     lines.append(hdr)
-    for r in table.to_dict("records"):  # (iterrows would copy table.attrs for every row)
+    cols = list(table.columns)
+    # (the rows as plain values: to_dict or iterrows would deep-copy table.attrs per column)
+    for values in table.to_numpy(dtype=object):
+        r = dict(zip(cols, values, strict=True))
         temps = {sid: r[f"{sid}.temperature_max_K"] for sid in SURFACE_IDS}
         hot = max(temps, key=temps.get)
         lines.append(f"{r['design']:<22}{r['actuator_mass_kg']:>9.1f}{r['shaft_energy_J'] / 1e3:>12.1f}"
