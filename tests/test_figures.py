@@ -53,11 +53,11 @@ def test_validation_uses_the_architecture_colours(tmp_path, saved_figures):
 
 
 def test_replay_comparison_colours_and_bay_temperature(tmp_path):
-    from hingeline.replay import _FIGURE_SURFACES, comparison_fig
+    from hingeline.replay_figure import FIGURE_SURFACES, comparison_fig
 
     logs = [_log(s) for s in (1.0, 2.0, 3.0)]
     curves = {"time_s": logs[0]["time_s"].to_numpy(), "T_bay_K": logs[0]["T_bay_K"].to_numpy(),
-              "designs": [np.column_stack([lg[f"{sid}.temperature_K"] for sid in _FIGURE_SURFACES]
+              "designs": [np.column_stack([lg[f"{sid}.temperature_K"] for sid in FIGURE_SURFACES]
                                           + [lg["supply.shaft_power_W"]]) for lg in logs]}
     fig = comparison_fig(curves, ["ema", "eha", "eha+opt2"], ["ema", "eha", "eha"])
     temp_axes, power_ax = fig.axes[:-1], fig.axes[-1]

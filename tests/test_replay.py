@@ -237,6 +237,35 @@ def test_a_replay_loads_pandas_only_to_build_its_table(tmp_path):
         "import": False, "read": False, "streamed": False, "replayed": False, "table": True, "rows": 2, "same": True}
 
 
+def test_the_command_starts_the_figure_helper_before_its_own_imports(tmp_path):
+    """``hingeline replay`` through several designs forks the figure's helper before it
+    imports numba or JSBSim (the helper's matplotlib import then overlaps them), and the
+    figure is drawn."""
+    src = tmp_path / "rec" / "log.parquet"
+    src.parent.mkdir()
+    recording(duration_s=2.0, load_frac=0.5).to_parquet(src, index=False)
+    code = """
+        import json, sys
+        import hingeline.replay_figure as RF
+        seen = {}
+        start = RF.start_drawing
+        def spy():
+            seen.update({m: m in sys.modules for m in ("numba", "jsbsim", "pyarrow", "matplotlib")})
+            return start()
+        RF.start_drawing = spy
+        from hingeline.cli import main
+        rc = main(["replay", sys.argv[1], "--arch", "eha", "--arch", "sha", "--out", sys.argv[2]])
+        print(json.dumps({"rc": rc, **seen}))
+    """
+    out = tmp_path / "out"
+    p = subprocess.run([sys.executable, "-c", textwrap.dedent(code), str(src), str(out)], capture_output=True,
+                       text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert json.loads(p.stdout.strip().splitlines()[-1]) == {
+        "rc": 0, "numba": False, "jsbsim": False, "pyarrow": False, "matplotlib": False}
+    assert (out / "comparison.png").stat().st_size > 10_000
+
+
 def test_logs_of_earlier_versions_replay_the_same(tmp_path):
     """A log written with the former encoding (snappy, dictionary pages) replays exactly as
     the current encoding: Parquet files carry their own encoding."""

@@ -58,6 +58,8 @@ from .records import (
     Summary,
     log_columns,
 )
+from .replay_figure import FIGURE_SURFACES as _FIGURE_SURFACES
+from .replay_figure import draw_comparison, start_drawing
 from .surfaces import SURFACE_IDS, surfaces
 from .technologies import BUILTINS, FMU
 
@@ -143,8 +145,6 @@ def replay(recording, arch="eha", *, config=None, drive: str = "auto", out_dir=N
                        recompute_bay=recompute_bay, substep_s=substep_s)[0][0]
 
 
-#: Curves of the comparison figure: (log column, surface id or None).
-_FIGURE_SURFACES = ("canard-left", "elevon-inner-left", "elevon-outer-left", "rudder")
 #: Points per curve of the comparison figure (the logs keep every sample).
 _FIGURE_POINTS = 5000
 
@@ -785,7 +785,7 @@ def design_label(spec, arch) -> str:
 
 def compare(recording, designs: Sequence, out_dir=None, write_log: bool = True, drive: str = "auto",
             start="auto", figure: bool = True, recompute_bay: bool = False,
-            substep_s: float | None = None, jobs: int | None = None) -> pd.DataFrame:
+            substep_s: float | None = None, jobs: int | None = None, drawing=None) -> pd.DataFrame:
     """Replay one recording through several designs; return the comparison table.
 
     With ``out_dir``: ``DIR/<label>/log.parquet`` + ``summary.json`` per design,
@@ -795,6 +795,10 @@ def compare(recording, designs: Sequence, out_dir=None, write_log: bool = True, 
     Linux, forked while no other thread runs, else this process alone). The designs are
     dealt to the workers; each streams the recording through its designs, so the results
     are those of a single process bit for bit. ``table.attrs["jobs"]`` says how many ran.
+
+    ``drawing``: the figure's helper, already started
+    (:func:`hingeline.replay_figure.start_drawing`; ``hingeline replay`` starts it before
+    its imports); default: started here when the figure is drawn. It is ended either way.
 
     Returns
     -------
@@ -814,13 +818,11 @@ def compare(recording, designs: Sequence, out_dir=None, write_log: bool = True, 
         archs.append((a, Path(out_dir) / _safe(label) if out_dir is not None else None))
     draw = out_dir is not None and figure  # its curves come from the pass, logs or not
     n_jobs = _jobs(jobs, [a for a, _ in archs])
-    drawing = None
-    if draw:
-        from .forked import helper
-
-        # matplotlib's import and the figure's panels in a helper process, on the core this
-        # one leaves idle until its workers start (it draws the curves at the end)
-        drawing = helper(_comparison_axes, _finish_comparison)
+    if not draw and drawing is not None:
+        drawing.cancel()
+        drawing = None
+    elif draw and drawing is None:
+        drawing = start_drawing()
     try:
         return _compare(rec, archs, labels, out_dir, write_log, drive, start, recompute_bay, substep_s,
                         n_jobs, drawing)
@@ -879,77 +881,7 @@ def comparison_figure(flights, labels, path) -> Path:
               "T_bay_K": logs[0]["T_bay_K"].to_numpy()[::step] if logs else np.zeros(0),
               "designs": [np.column_stack([lg[f"{sid}.temperature_K"].to_numpy()[::step] for sid in _FIGURE_SURFACES]
                                           + [lg["supply.shaft_power_W"].to_numpy()[::step]]) for lg in logs]}
-    return _draw_comparison(curves, labels, path, [f.architecture for f in flights])
-
-
-def comparison_fig(curves, labels, architectures=None):
-    """The comparison figure: one colour per architecture (as in the report and validate),
-    a second design of the same architecture dashed; the bay temperature dotted in every
-    temperature panel (labelled once).
-
-    A bare :class:`matplotlib.figure.Figure` with a fixed layout: pyplot's import and the
-    constrained layout were most of a four-design replay's figure time (≈ 0.9 s of 1.5 s).
-    """
-    return _plot_comparison(_comparison_axes(), curves, labels, architectures)
-
-
-def _comparison_axes():
-    """The comparison figure without its curves: matplotlib's import, the panels and their
-    labels — what can be built before the curves exist (while the designs replay)."""
-    from matplotlib.figure import Figure
-
-    show = _FIGURE_SURFACES
-    fig = Figure(figsize=(10, 2.2 * (len(show) + 1)))
-    axes = fig.subplots(len(show) + 1, 1, sharex=True)
-    fig.subplots_adjust(left=0.11, right=0.98, bottom=0.045, top=0.965, hspace=0.12)
-    for ax, sid in zip(axes, show, strict=False):
-        ax.set_ylabel(f"{sid}\n[°C]")
-        ax.grid(alpha=0.3)
-    axes[-1].set_ylabel("shaft power\n[kW]")
-    axes[-1].grid(alpha=0.3)
-    axes[-1].set_xlabel("time [min]")
-    axes[0].set_title("replay: actuator temperatures (bay temperature dotted in each panel) and shaft power")
-    return fig, axes
-
-
-def _plot_comparison(fig_axes, curves, labels, architectures=None):
-    from .palette import arch_color
-
-    fig, axes = fig_axes
-    tm = curves["time_s"] / 60.0
-    names = list(architectures) if architectures is not None else list(labels)
-    seen: dict[str, int] = {}
-    for k, (c, lab, name) in enumerate(zip(curves["designs"], labels, names, strict=True)):
-        color = arch_color(name, k)
-        style = ("-", "--", "-.", (0, (5, 1, 1, 1)))[seen.get(color, 0) % 4]
-        seen[color] = seen.get(color, 0) + 1
-        for i, ax in enumerate(axes[:-1]):
-            ax.plot(tm, c[:, i] - 273.15, ls=style, color=color, label=lab)
-        axes[-1].plot(tm, c[:, -1] / 1e3, ls=style, color=color, label=lab)
-    if curves["designs"]:
-        for i, ax in enumerate(axes[:-1]):
-            ax.plot(tm, curves["T_bay_K"] - 273.15, "k:", label="bay" if i == 0 else None)
-    axes[0].legend(loc="best", fontsize=8)
-    return fig
-
-
-def _finish_comparison(fig_axes, job) -> Path:
-    """Draw ``job`` = (curves, labels, path, architectures) into :func:`_comparison_axes`."""
-    curves, labels, path, architectures = job
-    return _draw_comparison(curves, labels, path, architectures, fig_axes)
-
-
-def _draw_comparison(curves, labels, path, architectures=None, fig_axes=None) -> Path:
-    """Draw the figure (into ``fig_axes`` of :func:`_comparison_axes` when given) and write
-    it atomically."""
-    import os
-
-    fig = _plot_comparison(fig_axes or _comparison_axes(), curves, labels, architectures)
-    p = Path(path)
-    tmp = p.with_name(f".{p.name}.{os.getpid()}.tmp.png")
-    fig.savefig(tmp, dpi=90)
-    os.replace(tmp, p)
-    return p
+    return draw_comparison(curves, labels, path, [f.architecture for f in flights])
 
 
 def _figure_columns(f: Flight, cols) -> pd.DataFrame:

@@ -47,6 +47,22 @@ def register(sub) -> None:
 
 
 def main(args) -> int:
+    designs = args.arch or ["eha"]
+    drawing = None
+    if len(designs) > 1 and not args.summary_only:
+        from ..replay_figure import start_drawing
+
+        # first thing: the figure's helper imports matplotlib while this process imports the
+        # replay, and is done before the replay's workers take both cores
+        drawing = start_drawing()
+    try:
+        return _main(args, designs, drawing)
+    finally:
+        if drawing is not None:
+            drawing.cancel()  # (nothing left to end once it drew)
+
+
+def _main(args, designs, drawing) -> int:
     from ..errors import HingelineError, check_finite
     from ..logs import LOG_NAME, SUMMARY_NAME
     from ..replay import (
@@ -61,7 +77,6 @@ def main(args) -> int:
     )
     from ._common import check_flag, output_folder
 
-    designs = args.arch or ["eha"]
     start = args.start if args.start == "auto" else check_finite("--start", args.start)
     check_flag("--dt", args.dt, lo=1e-6)
     check_flag("--substep", args.substep, lo=1e-6)
@@ -89,7 +104,7 @@ def main(args) -> int:
     with output_folder(out) as tmp:
         table = compare(rec, designs, out_dir=tmp.tmp, write_log=write_logs, drive=args.drive,
                         start=start, recompute_bay=args.recompute_bay, substep_s=sub,
-                        figure=not args.summary_only, jobs=args.jobs)
+                        figure=not args.summary_only, jobs=args.jobs, drawing=drawing)
     print(format_table(table))
     for f in table.attrs["flights"]:
         print(summary_line(f.summary))
