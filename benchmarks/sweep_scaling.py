@@ -16,7 +16,8 @@ architecture (a cold numba cache compiles there, not in the first timed run):
   level, which spawned workers would re-import before the sweep —, and the client's import of
   ``distributed`` too, as for any ``run_sweep(scheduler="tcp://…")`` call), and on one whose workers were started
   with ``preload=["hingeline.sweep.execution"]`` (warmed as they start, as a long-lived
-  cluster's are: that warm-up falls in the excluded start);
+  cluster's are: that warm-up falls in the excluded start; the scheduler and the nannies
+  load the same hook, which slows Dask's upkeep: ``hingeline.sweep.execution.dask_setup``);
 * the whole command line, ``hingeline sweep … -j 1`` and ``-j 2``, as a user runs it
   (interpreter start, imports, planning and the envelope figures included).
 
@@ -138,9 +139,11 @@ def dask(script: Path, out: Path, args, warm: bool = False) -> tuple[float, floa
 
     # warm: workers started with hingeline's preload hook (hingeline.sweep.execution.dask_setup),
     # as a long-lived cluster would be; their warm-up is then part of the excluded cluster start
-    preload = ["hingeline.sweep.execution"] if warm else None
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                      preload=preload) as cl:
+    # (and the scheduler and nannies too, so that every server keeps Dask's upkeep at the
+    # hook's pace, as docs/sweep.md starts a cluster)
+    hook = ["hingeline.sweep.execution"]
+    kw = {"preload": hook, "preload_nanny": hook, "scheduler_kwargs": {"preload": hook}} if warm else {}
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, **kw) as cl:
         workers = [n.process.pid for n in cl.workers.values()]
         w0, s0 = _tree_cpu(workers), time.process_time()
         wall, cpu = api(script, out, 2, args, scheduler=cl.scheduler_address, mode="daskw" if warm else "dask")
@@ -232,7 +235,7 @@ def main() -> int:
     # (2-worker mode, its serial reference, label, note)
     pairs = [("api2", "api1", "run_sweep -j 2", f"target ≥ {TARGET_API:.0%}"),
              ("dask", "api1", "Dask LocalCluster(2), cold workers", "vs run_sweep -j 1; cluster start excluded"),
-             ("daskw", "api1", "Dask, workers preloaded", "--preload hingeline.sweep.execution: warmed during the excluded start"),
+             ("daskw", "api1", "Dask, workers preloaded", "hingeline's preload hook on every server: warmed during the excluded start"),
              ("cli2", "cli1", "CLI -j 2", f"target ≥ {TARGET_CLI:.0%}")]
     for par, ser, label, note in pairs:
         if par in res and ser in res:

@@ -78,15 +78,28 @@ def test_pool_and_dask_give_identical_tables(serial, script, tmp_path):
                                   pd.read_parquet(tmp_path / "j2" / "sweep.parquet"), check_exact=True)
     from distributed import Client, LocalCluster
 
-    # workers warmed as they start by hingeline's preload hook (sweep.execution.dask_setup)
+    # workers warmed as they start by hingeline's preload hook (sweep.execution.dask_setup),
+    # which the scheduler and the nannies load too
+    hook = ["hingeline.sweep.execution"]
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                      preload=["hingeline.sweep.execution"]) as cl, Client(cl) as client:
+                      preload=hook, preload_nanny=hook, scheduler_kwargs={"preload": hook}) as cl, \
+            Client(cl) as client:
         assert all(client.run(lambda: "hingeline.cosim" in __import__("sys").modules).values())
         # with every technology's kernels loaded by a doublet each
         warmed = client.run(lambda: list(__import__("hingeline.sweep.execution", fromlist=["warmed"]).warmed))
         assert all(w == [(a, "ok") for a in ("ideal", "sha", "ema", "eha")] for w in warmed.values()), warmed
         # and their statistical profiler off (its CPU is taken from the flights)
         assert not any(client.run(lambda dask_worker: "profile" in dask_worker.periodic_callbacks).values())
+        # and every server's upkeep at the hook's pace: tick 1 s (Dask: 20 ms), memory monitor
+        # 0.5 s (100 ms), on workers, nannies and the scheduler
+        from hingeline.sweep.execution import UPKEEP_MS
+
+        def paces(server):
+            return {k: server.periodic_callbacks[k].callback_time for k in UPKEEP_MS if k in server.periodic_callbacks}
+
+        assert all(p == UPKEEP_MS for p in client.run(lambda dask_worker: paces(dask_worker)).values())
+        assert all(paces(n) == UPKEEP_MS for n in cl.workers.values())
+        assert paces(cl.scheduler) == {"tick": UPKEEP_MS["tick"]}
         t3 = run_sweep(POINTS, scripts=[script], architectures=ARCHS, out_dir=tmp_path / "dask",
                        scheduler=client, progress=False, figures=False)
     pd.testing.assert_frame_equal(t1, t3, check_exact=True)

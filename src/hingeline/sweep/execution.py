@@ -175,26 +175,54 @@ def _warm_kernels() -> None:
 
 #: The periodic callbacks of a Dask worker's statistical profiler (a stack sample every 10 ms).
 _PROFILER_CALLBACKS = ("profile", "profile-cycle")
+#: Upkeep of the Dask servers that load this hook, stretched [ms] (Dask's defaults: the
+#: event-loop tick every 20 ms, the memory monitor every 100 ms). Measured on 2 cores, a
+#: LocalCluster of 2 workers at rest took 60 ms of CPU per second in ticks (workers,
+#: nannies, scheduler) and 26 ms in memory monitors — 4 % of the two cores, taken from the
+#: flights. At 1 s the tick still reports an event loop blocked for longer than Dask's
+#: 3 s limit; at 0.5 s the memory monitors still pause or restart a worker within half a
+#: second of its limit (a flight holds ≈ 0.3 GB).
+UPKEEP_MS = {"tick": 1000.0, "memory_monitor": 500.0}
 
 
-def dask_setup(worker) -> None:
-    """Dask preload hook: ``dask worker ADDR --nthreads 1 --preload hingeline.sweep.execution``
-    (or ``LocalCluster(preload=[...])``) warms each worker as it starts — imports, numba's
-    compilation target and every technology's kernels (:func:`_warm_kernels`; 1.1–1.6 s of
-    CPU in all) — instead of on its first sweep tasks.
+def _stretch_upkeep(server) -> None:
+    for name, ms in UPKEEP_MS.items():
+        pc = server.periodic_callbacks.get(name)
+        if pc is not None and pc.callback_time < ms:
+            pc.callback_time = ms
 
-    It also leaves the worker's statistical profiler (``distributed.worker.profile``) off: a
-    worker flying with it spends ≈ 2 % more CPU (measured side by side, two workers flying the
-    same flights), taken on a small machine from the other workers' flights, and the profile of
-    a sweep task says nothing a flight's own figures do not. Preloads run before the worker
-    starts its periodic callbacks, so dropping them here means they never run.
+
+def dask_setup(server) -> None:
+    """Dask preload hook for every process of a cluster that flies hingeline sweeps::
+
+        dask scheduler --preload hingeline.sweep.execution
+        dask worker ADDR --nthreads 1 --preload hingeline.sweep.execution \\
+            --preload-nanny hingeline.sweep.execution
+
+    (``LocalCluster(preload=[H], preload_nanny=[H], scheduler_kwargs={"preload": [H]})``).
+
+    A worker is warmed as it starts — imports, numba's compilation target and every
+    technology's kernels (:func:`_warm_kernels`; 1.1–1.6 s of CPU in all) — instead of on
+    its first sweep tasks, and runs without Dask's statistical profiler: a worker flying
+    with it spends ≈ 2 % more CPU (measured side by side, two workers flying the same
+    flights), taken on a small machine from the other workers' flights, and the profile of a
+    sweep task says nothing a flight's own figures do not.
+
+    Every server (scheduler, nanny, worker) keeps its health checks at a slower pace
+    (:data:`UPKEEP_MS`). Preloads run before a server starts its periodic callbacks, so
+    the changes hold from its first tick.
     """
-    _warm_parent()
-    callbacks = getattr(worker, "periodic_callbacks", None)  # a nanny's preload has none
-    if callbacks is not None:
+    from distributed import Worker
+
+    callbacks = getattr(server, "periodic_callbacks", None)
+    if callbacks is None:
+        return
+    if isinstance(server, Worker):
+        _warm_parent()
         _warm_kernels()
         for name in _PROFILER_CALLBACKS:
             callbacks.pop(name, None)
+    _stretch_upkeep(server)
 
 
 def run_batch(fn: Callable, tasks: list[dict]) -> list[dict]:
