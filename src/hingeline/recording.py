@@ -239,9 +239,12 @@ def _numpy(a) -> np.ndarray:
     fixed-width numeric array without nulls is a read-only view of its data buffer (taken
     here directly: pyarrow's ``to_numpy`` imports pandas on its first call, ≈ 0.15 s that a
     replay, which builds no DataFrame, need not pay)."""
-    dtype = _FIXED_WIDTH.get(str(a.type)) if a.null_count == 0 else None
-    if dtype is None:
+    import pyarrow as pa
+
+    t = a.type
+    if a.null_count or not (pa.types.is_floating(t) or pa.types.is_integer(t)):
         return a.to_numpy(zero_copy_only=False)
+    dtype = np.dtype(t.to_pandas_dtype())  # (pyarrow's own type map; it imports no pandas)
     out = np.frombuffer(a.buffers()[1], dtype=dtype, count=len(a), offset=a.offset * dtype.itemsize)
     out.flags.writeable = False
     return out
@@ -251,13 +254,6 @@ def _chunked_numpy(c) -> np.ndarray:
     """A pyarrow chunked array as one numpy array (:func:`_numpy` of each chunk)."""
     parts = [_numpy(a) for a in c.chunks]
     return parts[0] if len(parts) == 1 else np.concatenate(parts) if parts else np.zeros(0, dtype=float)
-
-
-#: Arrow's fixed-width numeric types (by name) and their numpy types.
-_FIXED_WIDTH = {name: np.dtype(t) for name, t in (
-    ("double", np.float64), ("float", np.float32), ("int64", np.int64), ("int32", np.int32),
-    ("int16", np.int16), ("int8", np.int8), ("uint64", np.uint64), ("uint32", np.uint32),
-    ("uint16", np.uint16), ("uint8", np.uint8))}
 
 
 def _read_csv(p: Path) -> pd.DataFrame:
